@@ -1,0 +1,49 @@
+//! One output frame: the state of every particle at one output step, as written to and read from
+//! the run folder's `.vtp` series. This is the data model shared by the engine's writers and the
+//! post-processing tools (plots, renderer, exporters).
+
+/// Particle state at one output step, structure-of-arrays, all vectors of equal length.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Frame {
+    /// Time step number of this frame (0 = initial state).
+    pub step: u64,
+    /// Simulation time of this frame, s.
+    pub time: f64,
+    /// Stable particle id (index in the scene's particle order).
+    pub id: Vec<u64>,
+    /// Particle radius, m.
+    pub radius: Vec<f64>,
+    /// Centre position, m.
+    pub position: Vec<[f64; 3]>,
+    /// Translational velocity, m/s.
+    pub velocity: Vec<[f64; 3]>,
+    /// Angular velocity, rad/s (world frame).
+    pub angular_velocity: Vec<[f64; 3]>,
+    /// Orientation as a unit quaternion `[w, x, y, z]` rotating body frame to world frame.
+    pub orientation: Vec<[f64; 4]>,
+    /// Total contact force on the particle at this step (gravity excluded), N.
+    pub force: Vec<[f64; 3]>,
+    /// Number of contacts (particles and walls) touching the particle.
+    pub n_contacts: Vec<u32>,
+    /// Index of the particle's material in the scene's material list.
+    pub material: Vec<u32>,
+}
+
+impl Frame {
+    /// Number of particles in the frame.
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    /// True when the frame holds no particle.
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+}
+
+/// A wall as the post-processing tools see it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum WallShape {
+    /// Infinite plane through `point` (m) with unit `normal` pointing to the side the particles are on.
+    Plane { point: [f64; 3], normal: [f64; 3] },
+}

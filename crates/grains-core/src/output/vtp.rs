@@ -1,0 +1,1 @@
+//! Binary VTK XML PolyData (`.vtp`) frames and `.pvd` collections. (Being written.)

@@ -1,0 +1,12 @@
+//! grains-post: what happens after a run — reading the run folder, plots, the built-in renderer,
+//! ParaView and Blender export. Every command works on the folder `grains run` wrote.
+
+pub mod error;
+pub mod frames;
+pub mod gltf;
+pub mod paraview;
+pub mod plot;
+pub mod render;
+
+pub use error::PostError;
+pub use frames::RunDir;
