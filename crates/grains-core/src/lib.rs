@@ -13,6 +13,7 @@ pub mod integrate;
 pub mod math;
 pub mod neighbour;
 pub mod output;
+pub mod run;
 pub mod scene;
 pub mod sim;
 pub mod world;

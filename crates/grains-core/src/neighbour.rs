@@ -1,6 +1,377 @@
-//! Neighbour search: a uniform cell grid builds a Verlet list (never all pairs).
+//! Neighbour search: a uniform cell grid builds a half Verlet list (pairs i < j closer than
+//! r_i + r_j + skin), rebuilt when some particle has moved more than half the skin. Never all pairs.
+//!
+//! The list is compressed-row (CSR): row i holds its partners j > i in increasing order, and every
+//! pair slot carries the contact's tangential spring, so contact history persists across steps (and
+//! across rebuilds, by merging old and new rows) for as long as a pair stays in the list. A pair that
+//! separates has its spring zeroed by the force pass, which is the same as dropping it.
 
-/// First pair (a, b), a < b, overlapping by more than `fraction` × the smaller radius, if any.
-pub fn first_overlap(_pos: &[[f64; 3]], _radius: &[f64], _fraction: f64) -> Option<(usize, usize)> {
+use crate::math::{dot, sub, V3};
+use rayon::prelude::*;
+
+/// Below this many particles the loops run serially: rayon's fork–join would cost more than the work.
+pub const PARALLEL_MIN: usize = 2048;
+
+/// A uniform grid of cubic cells with particles sorted into them (counting sort, index order kept).
+#[derive(Debug, Clone, Default)]
+pub struct CellGrid {
+    origin: V3,
+    inv_cell: f64,
+    dims: [usize; 3],
+    cell_start: Vec<u32>,
+    items: Vec<u32>,
+    cell_of: Vec<u32>,
+}
+
+impl CellGrid {
+    /// Sort `pos` into cells of edge at least `cell` (m). The grid spans the particles' bounding box;
+    /// cells are enlarged when the box would need more than ~2 cells per particle.
+    pub fn build(&mut self, pos: &[V3], cell: f64) {
+        let n = pos.len();
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in pos {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let mut cell = cell.max(1e-300);
+        let limit = (2 * n).max(64) as f64;
+        let mut dims = [1usize; 3];
+        for _ in 0..64 {
+            for k in 0..3 {
+                let span = if n == 0 { 0.0 } else { hi[k] - lo[k] };
+                dims[k] = ((span / cell).floor() as usize).saturating_add(1);
+            }
+            let total = dims[0] as f64 * dims[1] as f64 * dims[2] as f64;
+            if total <= limit {
+                break;
+            }
+            cell *= (total / limit).cbrt().max(1.01);
+        }
+        self.origin = if n == 0 { [0.0; 3] } else { lo };
+        self.inv_cell = 1.0 / cell;
+        self.dims = dims;
+        let ncell = dims[0] * dims[1] * dims[2];
+        self.cell_start.clear();
+        self.cell_start.resize(ncell + 1, 0);
+        self.cell_of.clear();
+        self.cell_of.reserve(n);
+        for p in pos {
+            let c = self.cell_index(self.coords(*p));
+            self.cell_of.push(c as u32);
+            self.cell_start[c + 1] += 1;
+        }
+        for c in 0..ncell {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.items.clear();
+        self.items.resize(n, 0);
+        // Fill with a running cursor per cell; reuse the start array shifted by one.
+        let mut cursor: Vec<u32> = self.cell_start[..ncell].to_vec();
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            let slot = &mut cursor[c as usize];
+            self.items[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+    }
+
+    #[inline(always)]
+    fn coords(&self, p: V3) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for k in 0..3 {
+            let f = ((p[k] - self.origin[k]) * self.inv_cell).floor();
+            c[k] = if f <= 0.0 { 0 } else { (f as usize).min(self.dims[k] - 1) };
+        }
+        c
+    }
+
+    #[inline(always)]
+    fn cell_index(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    /// Call `f(j)` for every particle j in the 27 cells around particle i's cell.
+    #[inline(always)]
+    pub fn for_each_near(&self, p: V3, mut f: impl FnMut(usize)) {
+        let c = self.coords(p);
+        let range = |k: usize| c[k].saturating_sub(1)..=(c[k] + 1).min(self.dims[k] - 1);
+        for z in range(2) {
+            for y in range(1) {
+                let row = (z * self.dims[1] + y) * self.dims[0];
+                let xr = range(0);
+                let a = self.cell_start[row + xr.start()] as usize;
+                let b = self.cell_start[row + xr.end() + 1] as usize;
+                for &j in &self.items[a..b] {
+                    f(j as usize);
+                }
+            }
+        }
+    }
+}
+
+/// First pair (a, b), a < b (smallest b, then a), overlapping by more than `fraction` × the smaller radius.
+pub fn first_overlap(pos: &[V3], radius: &[f64], fraction: f64) -> Option<(usize, usize)> {
+    let rmax = radius.iter().cloned().fold(0.0, f64::max);
+    let mut grid = CellGrid::default();
+    grid.build(pos, 2.0 * rmax);
+    let mut found: Option<(usize, usize)> = None;
+    for b in 0..pos.len() {
+        grid.for_each_near(pos[b], |a| {
+            if a < b {
+                let d = sub(pos[b], pos[a]);
+                let overlap = radius[a] + radius[b] - dot(d, d).sqrt();
+                if overlap > fraction * radius[a].min(radius[b]) && found.is_none_or(|(fa, _)| a < fa) {
+                    found = Some((a, b));
+                }
+            }
+        });
+        if found.is_some() {
+            return found;
+        }
+    }
     None
+}
+
+/// The half Verlet list with per-pair contact state.
+#[derive(Debug, Clone, Default)]
+pub struct NeighbourList {
+    /// Row starts, length n + 1: pairs of particle i are `start[i]..start[i+1]`.
+    pub start: Vec<u32>,
+    /// First particle of each pair (i).
+    pub first: Vec<u32>,
+    /// Second particle of each pair (j > i).
+    pub second: Vec<u32>,
+    /// Tangential spring δ_t of each pair, m.
+    pub spring: Vec<V3>,
+    /// Column starts, length n + 1: pairs in which particle j is second are
+    /// `col_pair[col_start[j]..col_start[j+1]]`, in increasing pair order.
+    pub col_start: Vec<u32>,
+    /// Pair indices sorted by second particle.
+    pub col_pair: Vec<u32>,
+    /// Positions at the last build, m.
+    reference: Vec<V3>,
+    /// Skin, m.
+    pub skin: f64,
+    /// Number of builds so far.
+    pub builds: u64,
+    grid: CellGrid,
+    counts: Vec<u32>,
+    new_second: Vec<u32>,
+    new_spring: Vec<V3>,
+}
+
+impl NeighbourList {
+    /// An empty list with skin `skin` (m).
+    pub fn new(skin: f64) -> NeighbourList {
+        NeighbourList {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    /// Number of pairs in the list.
+    pub fn len(&self) -> usize {
+        self.second.len()
+    }
+
+    /// True when the list holds no pair.
+    pub fn is_empty(&self) -> bool {
+        self.second.is_empty()
+    }
+
+    /// True when some particle moved more than half the skin since the last build (or never built).
+    pub fn needs_rebuild(&self, pos: &[V3]) -> bool {
+        if self.reference.len() != pos.len() {
+            return true;
+        }
+        let limit = 0.25 * self.skin * self.skin;
+        let moved = |(p, r): (&V3, &V3)| {
+            let d = sub(*p, *r);
+            dot(d, d) > limit
+        };
+        if pos.len() >= PARALLEL_MIN {
+            pos.par_iter().zip(self.reference.par_iter()).any(moved)
+        } else {
+            pos.iter().zip(self.reference.iter()).any(moved)
+        }
+    }
+
+    /// Rebuild from positions `pos` (m) and radii `radius` (m), keeping the springs of pairs that remain.
+    pub fn build(&mut self, pos: &[V3], radius: &[f64]) {
+        let n = pos.len();
+        let rmax = radius.iter().cloned().fold(0.0, f64::max);
+        let skin = self.skin;
+        self.grid.build(pos, 2.0 * rmax + skin);
+        let grid = &self.grid;
+        let is_pair = |i: usize, j: usize| {
+            let d = sub(pos[j], pos[i]);
+            let cut = radius[i] + radius[j] + skin;
+            j > i && dot(d, d) < cut * cut
+        };
+        // Pass 1: count partners per particle.
+        self.counts.clear();
+        self.counts.resize(n, 0);
+        let count = |(i, c): (usize, &mut u32)| {
+            let mut k = 0;
+            grid.for_each_near(pos[i], |j| {
+                if is_pair(i, j) {
+                    k += 1
+                }
+            });
+            *c = k;
+        };
+        if n >= PARALLEL_MIN {
+            self.counts.par_iter_mut().enumerate().for_each(count);
+        } else {
+            self.counts.iter_mut().enumerate().for_each(count);
+        }
+        let mut new_start = Vec::with_capacity(n + 1);
+        new_start.push(0u32);
+        let mut total = 0u32;
+        for &c in &self.counts {
+            total += c;
+            new_start.push(total);
+        }
+        // Pass 2: fill rows (sorted), carrying springs over from the old rows.
+        self.new_second.clear();
+        self.new_second.resize(total as usize, 0);
+        self.new_spring.clear();
+        self.new_spring.resize(total as usize, [0.0; 3]);
+        let old_start = &self.start;
+        let old_second = &self.second;
+        let old_spring = &self.spring;
+        let has_old = old_start.len() == n + 1;
+        let fill = |i: usize, row: &mut [u32], springs: &mut [V3]| {
+            let mut k = 0;
+            grid.for_each_near(pos[i], |j| {
+                if is_pair(i, j) {
+                    row[k] = j as u32;
+                    k += 1;
+                }
+            });
+            row.sort_unstable();
+            if has_old {
+                let (a, b) = (old_start[i] as usize, old_start[i + 1] as usize);
+                let (orow, osp) = (&old_second[a..b], &old_spring[a..b]);
+                let mut o = 0;
+                for (slot, &j) in row.iter().enumerate() {
+                    while o < orow.len() && orow[o] < j {
+                        o += 1;
+                    }
+                    if o < orow.len() && orow[o] == j {
+                        springs[slot] = osp[o];
+                    }
+                }
+            }
+        };
+        {
+            // Split the flat arrays into rows.
+            let mut rows: Vec<(usize, &mut [u32], &mut [V3])> = Vec::with_capacity(n);
+            let (mut rest_s, mut rest_p) = (&mut self.new_second[..], &mut self.new_spring[..]);
+            for (i, &c) in self.counts.iter().enumerate() {
+                let (a, b) = std::mem::take(&mut rest_s).split_at_mut(c as usize);
+                let (pa, pb) = std::mem::take(&mut rest_p).split_at_mut(c as usize);
+                rows.push((i, a, pa));
+                rest_s = b;
+                rest_p = pb;
+            }
+            if n >= PARALLEL_MIN {
+                rows.into_par_iter().for_each(|(i, r, s)| fill(i, r, s));
+            } else {
+                rows.into_iter().for_each(|(i, r, s)| fill(i, r, s));
+            }
+        }
+        std::mem::swap(&mut self.second, &mut self.new_second);
+        std::mem::swap(&mut self.spring, &mut self.new_spring);
+        self.start = new_start;
+        self.first.clear();
+        for i in 0..n {
+            let c = self.counts[i] as usize;
+            self.first.extend(std::iter::repeat_n(i as u32, c));
+        }
+        // Transposed index: pairs by second particle (counting sort keeps pair order).
+        self.col_start.clear();
+        self.col_start.resize(n + 1, 0);
+        for &j in &self.second {
+            self.col_start[j as usize + 1] += 1;
+        }
+        for j in 0..n {
+            self.col_start[j + 1] += self.col_start[j];
+        }
+        self.col_pair.clear();
+        self.col_pair.resize(self.second.len(), 0);
+        let mut cursor: Vec<u32> = self.col_start[..n].to_vec();
+        for (k, &j) in self.second.iter().enumerate() {
+            let slot = &mut cursor[j as usize];
+            self.col_pair[*slot as usize] = k as u32;
+            *slot += 1;
+        }
+        self.reference.clear();
+        self.reference.extend_from_slice(pos);
+        self.builds += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::SplitMix64;
+
+    fn brute_pairs(pos: &[V3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
+        let mut v = Vec::new();
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                let d = sub(pos[j], pos[i]);
+                let cut = radius[i] + radius[j] + skin;
+                if dot(d, d) < cut * cut {
+                    v.push((i as u32, j as u32));
+                }
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn verlet_list_equals_all_pairs_search() {
+        // Expectation: the O(n²) search over all pairs, which the grid must reproduce exactly.
+        let mut rng = SplitMix64::new(7);
+        for &n in &[1usize, 50, 3000] {
+            let pos: Vec<V3> = (0..n).map(|_| [rng.next_f64(), rng.next_f64(), 0.2 * rng.next_f64()]).collect();
+            let radius: Vec<f64> = (0..n).map(|_| 0.01 + 0.01 * rng.next_f64()).collect();
+            let mut list = NeighbourList::new(0.005);
+            list.build(&pos, &radius);
+            let got: Vec<(u32, u32)> = list.first.iter().cloned().zip(list.second.iter().cloned()).collect();
+            assert_eq!(got, brute_pairs(&pos, &radius, 0.005), "n = {n}");
+            for j in 0..n {
+                for &k in &list.col_pair[list.col_start[j] as usize..list.col_start[j + 1] as usize] {
+                    assert_eq!(list.second[k as usize] as usize, j);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn springs_survive_a_rebuild_for_pairs_that_remain() {
+        let pos = vec![[0.0, 0.0, 0.0], [0.019, 0.0, 0.0], [0.5, 0.0, 0.0]];
+        let radius = vec![0.01; 3];
+        let mut list = NeighbourList::new(0.002);
+        list.build(&pos, &radius);
+        assert_eq!(list.len(), 1);
+        list.spring[0] = [0.0, 1e-4, 0.0];
+        let moved = vec![[0.0, 0.0, 0.0], [0.0195, 0.0, 0.0], [0.0385, 0.0, 0.0]];
+        list.build(&moved, &radius);
+        assert_eq!(list.len(), 2);
+        assert_eq!(list.spring[0], [0.0, 1e-4, 0.0]);
+        assert_eq!(list.spring[1], [0.0; 3]);
+    }
+
+    #[test]
+    fn first_overlap_finds_the_overlapping_pair() {
+        let pos = vec![[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.118, 0.0, 0.0]];
+        // Pair (1, 2) overlaps by 0.002 m = 20 % of r = 0.01.
+        assert_eq!(first_overlap(&pos, &[0.01; 3], 0.1), Some((1, 2)));
+        assert_eq!(first_overlap(&pos, &[0.01; 3], 0.3), None);
+    }
 }

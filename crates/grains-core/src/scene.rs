@@ -82,6 +82,8 @@ struct SimulationSpec {
     #[serde(default)]
     rolling: Option<String>,
     #[serde(default)]
+    normal_damping: Option<String>,
+    #[serde(default)]
     max_initial_overlap: Option<f64>,
     #[serde(default)]
     max_overlap: Option<f64>,
@@ -310,6 +312,8 @@ pub struct Scene {
     pub tangential: TangentialModel,
     /// Rolling resistance model.
     pub rolling: RollingModel,
+    /// How the normal damping follows from the restitution coefficient.
+    pub normal_damping: crate::world::NormalDamping,
     /// Largest allowed initial overlap, as a fraction of the smaller radius.
     pub max_initial_overlap: f64,
     /// Overlap beyond which the run stops ("exploding overlap"), fraction of the smaller radius.
@@ -589,6 +593,12 @@ impl Ctx<'_> {
             RollingModel::Cdt,
             &[("cdt", RollingModel::Cdt), ("none", RollingModel::None)],
         )?;
+        let normal_damping = self.choice(
+            &[sim, K("normal_damping")],
+            &s.normal_damping,
+            crate::world::NormalDamping::Exact,
+            &[("exact", crate::world::NormalDamping::Exact), ("formula", crate::world::NormalDamping::Formula)],
+        )?;
         let max_initial_overlap = self.non_negative(
             &[sim, K("max_initial_overlap")],
             s.max_initial_overlap.unwrap_or(0.01),
@@ -823,6 +833,7 @@ impl Ctx<'_> {
             integrator,
             tangential,
             rolling,
+            normal_damping,
             max_initial_overlap,
             max_overlap,
             neighbour_skin,

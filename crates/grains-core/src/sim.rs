@@ -1,2 +1,492 @@
-//! (being written)
-pub struct Simulation;
+//! The time step: neighbours → contacts → integrate, in this order (one place lists the stages).
+
+use crate::contact::{resolve, ContactInput, Models};
+use crate::error::PhysicsError;
+use crate::frame::Frame;
+use crate::integrate::{drift, kick};
+use crate::math::{add, cross, dot, neg, norm, scale, sub, V3};
+use crate::neighbour::{NeighbourList, PARALLEL_MIN};
+use crate::scene::{Integrator, Scene};
+use crate::world::{damping_factor, effective_mass, effective_radius, World};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Time-step limits of a scene (physics.md, "Time step").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeStepLimits {
+    /// The tutorial's recommended largest step π/10 √(m/k_n) for the lightest particle, s.
+    pub recommended: f64,
+    /// Stability limit of the explicit scheme for the stiffest contact, 2/ω₀ (√(1+ζ²) − ζ), s.
+    pub stability: f64,
+}
+
+impl TimeStepLimits {
+    /// Limits for a scene: lightest particle, stiffest material pair, most damped contact.
+    pub fn of(scene: &Scene) -> TimeStepLimits {
+        let p = &scene.particles;
+        let mut m_min = f64::INFINITY;
+        for i in 0..p.radius.len() {
+            let rho = scene.materials[p.material[i]].density;
+            m_min = m_min.min(crate::world::sphere_mass(p.radius[i], rho));
+        }
+        let k_max = scene
+            .materials
+            .iter()
+            .map(|m| m.normal_stiffness.max(m.tangential_stiffness))
+            .fold(0.0, f64::max);
+        let zeta = scene
+            .materials
+            .iter()
+            .map(|m| crate::world::no_tension_damping_factor(m.restitution).max(damping_factor(m.restitution)))
+            .fold(0.0, f64::max);
+        // Two equal particles have m_eff = m/2; a particle on a wall has m_eff = m.
+        let m_eff = if p.radius.len() > 1 { 0.5 * m_min } else { m_min };
+        let omega0 = (k_max / m_eff).sqrt();
+        TimeStepLimits {
+            recommended: PI / 10.0 * (m_min / k_max).sqrt(),
+            stability: 2.0 / omega0 * ((1.0 + zeta * zeta).sqrt() - zeta),
+        }
+    }
+}
+
+/// Statistics of the current state (one row of `stats.csv`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Stats {
+    /// Translational kinetic energy Σ ½ m v², J.
+    pub kinetic_translational: f64,
+    /// Rotational kinetic energy Σ ½ I ω², J.
+    pub kinetic_rotational: f64,
+    /// Gravitational potential energy −Σ m g·x (zero at the origin), J.
+    pub potential_gravity: f64,
+    /// Mean speed |v|, m/s.
+    pub mean_speed: f64,
+    /// Largest speed, m/s.
+    pub max_speed: f64,
+    /// Mean angular speed |ω|, rad/s.
+    pub mean_angular_speed: f64,
+    /// Largest angular speed, rad/s.
+    pub max_angular_speed: f64,
+    /// Particle–particle contacts.
+    pub contacts: u64,
+    /// Particle–wall contacts.
+    pub wall_contacts: u64,
+    /// Largest overlap, m.
+    pub max_overlap: f64,
+}
+
+/// A running simulation.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// Particles, walls, parameters.
+    pub world: World,
+    /// Verlet list with per-pair springs.
+    pub list: NeighbourList,
+    /// Steps done.
+    pub step: u64,
+    /// Time step, s.
+    pub dt: f64,
+    models: Models,
+    integrator: Integrator,
+    max_overlap: f64,
+    domain: Option<(V3, V3)>,
+    forces_ready: bool,
+    pair_force: Vec<V3>,
+    pair_torque_i: Vec<V3>,
+    pair_torque_j: Vec<V3>,
+    pair_overlap: Vec<f64>,
+    /// Tangential springs of particle–wall contacts, `n × max(walls, 1)`, m.
+    wall_spring: Vec<V3>,
+    wall_touch: Vec<u32>,
+    wall_overlap: Vec<f64>,
+}
+
+/// Fixed chunk for deterministic parallel sums: the same partial sums whatever the thread count.
+const SUM_CHUNK: usize = 4096;
+
+impl Simulation {
+    /// A simulation at step 0 of a scene.
+    pub fn new(scene: &Scene) -> Simulation {
+        let world = World::from_scene(scene);
+        let n = world.particles.len();
+        let rmax = world.particles.radius.iter().cloned().fold(0.0, f64::max);
+        let nw = scene.walls.len().max(1);
+        Simulation {
+            world,
+            list: NeighbourList::new(scene.neighbour_skin * rmax),
+            step: 0,
+            dt: scene.time_step,
+            models: Models {
+                tangential: scene.tangential,
+                rolling: scene.rolling,
+            },
+            integrator: scene.integrator,
+            max_overlap: scene.max_overlap,
+            domain: scene.domain,
+            forces_ready: false,
+            pair_force: Vec::new(),
+            pair_torque_i: Vec::new(),
+            pair_torque_j: Vec::new(),
+            pair_overlap: Vec::new(),
+            wall_spring: vec![[0.0; 3]; n * nw],
+            wall_touch: vec![0; n],
+            wall_overlap: vec![0.0; n],
+        }
+    }
+
+    /// Simulation time, s (step × Δt, as the tutorial computes it).
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dt
+    }
+
+    /// Advance one time step.
+    pub fn step(&mut self) -> Result<(), PhysicsError> {
+        let g = self.world.gravity;
+        let dt = self.dt;
+        match self.integrator {
+            Integrator::SymplecticEuler => {
+                let bad = drift(&mut self.world.particles, dt);
+                self.step += 1;
+                self.check_finite(bad, "position")?;
+                self.compute_forces()?;
+                let bad = kick(&mut self.world.particles, g, dt, 1.0);
+                self.check_finite(bad, "velocity")?;
+            }
+            Integrator::VelocityVerlet => {
+                if !self.forces_ready {
+                    self.compute_forces()?;
+                }
+                let bad = kick(&mut self.world.particles, g, dt, 0.5);
+                self.check_finite(bad, "velocity")?;
+                let bad = drift(&mut self.world.particles, dt);
+                self.step += 1;
+                self.check_finite(bad, "position")?;
+                self.compute_forces()?;
+                let bad = kick(&mut self.world.particles, g, dt, 0.5);
+                self.check_finite(bad, "velocity")?;
+            }
+        }
+        self.check_domain()
+    }
+
+    fn fail(&self, particle: usize, cause: String) -> PhysicsError {
+        PhysicsError {
+            step: self.step,
+            time: self.time(),
+            particle,
+            cause,
+        }
+    }
+
+    fn check_finite(&self, bad: Option<usize>, what: &str) -> Result<(), PhysicsError> {
+        match bad {
+            None => Ok(()),
+            Some(i) => Err(self.fail(i, format!("its {what} is not a finite number (NaN or infinite)"))),
+        }
+    }
+
+    fn check_domain(&self) -> Result<(), PhysicsError> {
+        let Some((lo, hi)) = self.domain else { return Ok(()) };
+        let outside = |x: &V3| (0..3).any(|k| x[k] < lo[k] || x[k] > hi[k]);
+        let pos = &self.world.particles.position;
+        let bad = if pos.len() >= PARALLEL_MIN {
+            pos.par_iter().position_first(outside)
+        } else {
+            pos.iter().position(outside)
+        };
+        match bad {
+            None => Ok(()),
+            Some(i) => Err(self.fail(
+                i,
+                format!("particle lost: it left the domain box {lo:?}..{hi:?} at {:?}", pos[i]),
+            )),
+        }
+    }
+
+    /// Evaluate all contact forces and torques at the current state into `particles.force/torque`.
+    pub fn compute_forces(&mut self) -> Result<(), PhysicsError> {
+        let p = &self.world.particles;
+        if self.list.needs_rebuild(&p.position) {
+            self.list.build(&p.position, &p.radius);
+            let m = self.list.len();
+            self.pair_force.resize(m, [0.0; 3]);
+            self.pair_torque_i.resize(m, [0.0; 3]);
+            self.pair_torque_j.resize(m, [0.0; 3]);
+            self.pair_overlap.resize(m, 0.0);
+        }
+        let dt = self.dt;
+        let models = self.models;
+        let table = &self.world.table;
+        let max_overlap = self.max_overlap;
+        let failed_pair = AtomicUsize::new(usize::MAX);
+        let n = p.len();
+
+        // Pair pass: every pair of the Verlet list, independently.
+        {
+            let (pos, vel, omg, rad, mass, inertia, mat) =
+                (&p.position, &p.velocity, &p.angular_velocity, &p.radius, &p.mass, &p.inertia, &p.material);
+            let kernel = |(k, ((((&i, &j), spring), (f, ti)), (tj, ov))): (
+                usize,
+                ((((&u32, &u32), &mut V3), (&mut V3, &mut V3)), (&mut V3, &mut f64)),
+            )| {
+                let (i, j) = (i as usize, j as usize);
+                let d = sub(pos[j], pos[i]);
+                let cut = rad[i] + rad[j];
+                let dist2 = dot(d, d);
+                if dist2 >= cut * cut {
+                    *spring = [0.0; 3];
+                    *f = [0.0; 3];
+                    *ti = [0.0; 3];
+                    *tj = [0.0; 3];
+                    *ov = 0.0;
+                    return;
+                }
+                let dist = dist2.sqrt();
+                let n = if dist > 0.0 { scale(d, 1.0 / dist) } else { [1.0, 0.0, 0.0] };
+                let overlap = cut - dist;
+                if overlap > max_overlap * rad[i].min(rad[j]) {
+                    failed_pair.fetch_min(k, Ordering::Relaxed);
+                }
+                let spin = add(scale(omg[i], rad[i]), scale(omg[j], rad[j]));
+                let v_r = add(sub(vel[i], vel[j]), cross(spin, n));
+                let input = ContactInput {
+                    normal: n,
+                    overlap,
+                    relative_velocity: v_r,
+                    relative_angular_velocity: sub(omg[i], omg[j]),
+                    effective_mass: effective_mass(mass[i], mass[j]),
+                    effective_radius: effective_radius(rad[i], rad[j]),
+                    effective_inertia: effective_mass(inertia[i], inertia[j]),
+                    params: table.get(mat[i], mat[j]),
+                };
+                let out = resolve(&input, spring, dt, models);
+                *f = out.force;
+                // Arms: r_i n from i to the contact point, −r_j n from j; force on j is −F_t.
+                *ti = add(scale(cross(n, out.tangential), rad[i]), out.rolling_torque);
+                *tj = sub(scale(cross(n, out.tangential), rad[j]), out.rolling_torque);
+                *ov = overlap;
+            };
+            let l = &mut self.list;
+            let items = l
+                .first
+                .iter()
+                .zip(l.second.iter())
+                .zip(l.spring.iter_mut())
+                .zip(self.pair_force.iter_mut().zip(self.pair_torque_i.iter_mut()))
+                .zip(self.pair_torque_j.iter_mut().zip(self.pair_overlap.iter_mut()));
+            if n >= PARALLEL_MIN {
+                l.first
+                    .par_iter()
+                    .zip(l.second.par_iter())
+                    .zip(l.spring.par_iter_mut())
+                    .zip(self.pair_force.par_iter_mut().zip(self.pair_torque_i.par_iter_mut()))
+                    .zip(self.pair_torque_j.par_iter_mut().zip(self.pair_overlap.par_iter_mut()))
+                    .enumerate()
+                    .for_each(kernel);
+            } else {
+                items.enumerate().for_each(kernel);
+            }
+        }
+
+        // Gather pass: per particle, sum its pairs in a fixed order, then its walls.
+        let failed_wall = AtomicUsize::new(usize::MAX);
+        {
+            let p = &mut self.world.particles;
+            let (pos, vel, omg, rad, mass, inertia, mat) =
+                (&p.position, &p.velocity, &p.angular_velocity, &p.radius, &p.mass, &p.inertia, &p.material);
+            let l = &self.list;
+            let (pf, pti, ptj, pov) = (&self.pair_force, &self.pair_torque_i, &self.pair_torque_j, &self.pair_overlap);
+            let walls = &self.world.walls;
+            let wall_mat = &self.world.wall_material;
+            let nw = walls.len().max(1);
+            let gather = |(i, ((((force, torque), count), springs), (touch, wov))): (
+                usize,
+                ((((&mut V3, &mut V3), &mut u32), &mut [V3]), (&mut u32, &mut f64)),
+            )| {
+                let mut f = [0.0; 3];
+                let mut t = [0.0; 3];
+                let mut c = 0u32;
+                for k in l.start[i] as usize..l.start[i + 1] as usize {
+                    if pov[k] > 0.0 {
+                        f = add(f, pf[k]);
+                        t = add(t, pti[k]);
+                        c += 1;
+                    }
+                }
+                for &k in &l.col_pair[l.col_start[i] as usize..l.col_start[i + 1] as usize] {
+                    let k = k as usize;
+                    if pov[k] > 0.0 {
+                        f = sub(f, pf[k]);
+                        t = add(t, ptj[k]);
+                        c += 1;
+                    }
+                }
+                let mut wt = 0u32;
+                let mut wmax = 0.0f64;
+                for (w, wall) in walls.iter().enumerate() {
+                    let spring = &mut springs[w];
+                    let distance = dot(sub(pos[i], wall.point), wall.normal);
+                    let overlap = rad[i] - distance;
+                    if overlap <= 0.0 {
+                        *spring = [0.0; 3];
+                        continue;
+                    }
+                    if overlap > max_overlap * rad[i] {
+                        failed_wall.fetch_min(i * nw + w, Ordering::Relaxed);
+                    }
+                    // n from the sphere centre to the wall; the wall is a partner of infinite mass.
+                    let n = neg(wall.normal);
+                    let v_r = add(vel[i], cross(scale(omg[i], rad[i]), n));
+                    let input = ContactInput {
+                        normal: n,
+                        overlap,
+                        relative_velocity: v_r,
+                        relative_angular_velocity: omg[i],
+                        effective_mass: mass[i],
+                        effective_radius: rad[i],
+                        effective_inertia: inertia[i],
+                        params: table.get(mat[i], wall_mat[w]),
+                    };
+                    let out = resolve(&input, spring, dt, models);
+                    f = add(f, out.force);
+                    t = add(t, add(scale(cross(n, out.tangential), rad[i]), out.rolling_torque));
+                    c += 1;
+                    wt += 1;
+                    wmax = wmax.max(overlap);
+                }
+                *force = f;
+                *torque = t;
+                *count = c;
+                *touch = wt;
+                *wov = wmax;
+            };
+            if n >= PARALLEL_MIN {
+                p.force
+                    .par_iter_mut()
+                    .zip(p.torque.par_iter_mut())
+                    .zip(p.n_contacts.par_iter_mut())
+                    .zip(self.wall_spring.par_chunks_mut(nw))
+                    .zip(self.wall_touch.par_iter_mut().zip(self.wall_overlap.par_iter_mut()))
+                    .enumerate()
+                    .for_each(gather);
+            } else {
+                p.force
+                    .iter_mut()
+                    .zip(p.torque.iter_mut())
+                    .zip(p.n_contacts.iter_mut())
+                    .zip(self.wall_spring.chunks_mut(nw))
+                    .zip(self.wall_touch.iter_mut().zip(self.wall_overlap.iter_mut()))
+                    .enumerate()
+                    .for_each(gather);
+            }
+        }
+        self.forces_ready = true;
+
+        let k = failed_pair.into_inner();
+        if k != usize::MAX {
+            let (i, j) = (self.list.first[k] as usize, self.list.second[k] as usize);
+            let r = self.world.particles.radius[i].min(self.world.particles.radius[j]);
+            return Err(self.fail(
+                i,
+                format!(
+                    "exploding overlap with particle {j}: {:.3e} m = {:.0} % of the smaller radius (limit {:.0} %); \
+                     the time step is too large or the stiffness too low for these speeds",
+                    self.pair_overlap[k],
+                    100.0 * self.pair_overlap[k] / r,
+                    100.0 * self.max_overlap
+                ),
+            ));
+        }
+        let iw = failed_wall.into_inner();
+        if iw != usize::MAX {
+            let nw = self.world.walls.len().max(1);
+            let (i, w) = (iw / nw, iw % nw);
+            let r = self.world.particles.radius[i];
+            return Err(self.fail(
+                i,
+                format!(
+                    "exploding overlap with wall `{}`: {:.3e} m = {:.0} % of its radius (limit {:.0} %); \
+                     it is going through the wall: the time step is too large or the stiffness too low",
+                    self.world.walls[w].name,
+                    self.wall_overlap[i],
+                    100.0 * self.wall_overlap[i] / r,
+                    100.0 * self.max_overlap
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Statistics of the current state; sums over fixed chunks, so independent of the thread count.
+    pub fn stats(&self) -> Stats {
+        let p = &self.world.particles;
+        let g = self.world.gravity;
+        let n = p.len();
+        let part = |c: usize| {
+            let range = c * SUM_CHUNK..((c + 1) * SUM_CHUNK).min(n);
+            let mut s = Stats::default();
+            for i in range {
+                let v = norm(p.velocity[i]);
+                let w = norm(p.angular_velocity[i]);
+                s.kinetic_translational += 0.5 * p.mass[i] * v * v;
+                s.kinetic_rotational += 0.5 * p.inertia[i] * w * w;
+                s.potential_gravity -= p.mass[i] * dot(g, p.position[i]);
+                s.mean_speed += v;
+                s.max_speed = s.max_speed.max(v);
+                s.mean_angular_speed += w;
+                s.max_angular_speed = s.max_angular_speed.max(w);
+                s.wall_contacts += self.wall_touch[i] as u64;
+                s.max_overlap = s.max_overlap.max(self.wall_overlap[i]);
+            }
+            s
+        };
+        let chunks = n.div_ceil(SUM_CHUNK);
+        let parts: Vec<Stats> = if n >= PARALLEL_MIN {
+            (0..chunks).into_par_iter().map(part).collect()
+        } else {
+            (0..chunks).map(part).collect()
+        };
+        let mut s = Stats::default();
+        for q in &parts {
+            s.kinetic_translational += q.kinetic_translational;
+            s.kinetic_rotational += q.kinetic_rotational;
+            s.potential_gravity += q.potential_gravity;
+            s.mean_speed += q.mean_speed;
+            s.max_speed = s.max_speed.max(q.max_speed);
+            s.mean_angular_speed += q.mean_angular_speed;
+            s.max_angular_speed = s.max_angular_speed.max(q.max_angular_speed);
+            s.wall_contacts += q.wall_contacts;
+            s.max_overlap = s.max_overlap.max(q.max_overlap);
+        }
+        if n > 0 {
+            s.mean_speed /= n as f64;
+            s.mean_angular_speed /= n as f64;
+        }
+        for &ov in &self.pair_overlap {
+            if ov > 0.0 {
+                s.contacts += 1;
+                s.max_overlap = s.max_overlap.max(ov);
+            }
+        }
+        s
+    }
+
+    /// Copy the current state into `frame` (reusing its buffers).
+    pub fn fill_frame(&self, frame: &mut Frame) {
+        let p = &self.world.particles;
+        let n = p.len();
+        frame.step = self.step;
+        frame.time = self.time();
+        frame.id.clear();
+        frame.id.extend(0..n as u64);
+        frame.radius.clone_from(&p.radius);
+        frame.position.clone_from(&p.position);
+        frame.velocity.clone_from(&p.velocity);
+        frame.angular_velocity.clone_from(&p.angular_velocity);
+        frame.orientation.clone_from(&p.orientation);
+        frame.force.clone_from(&p.force);
+        frame.n_contacts.clone_from(&p.n_contacts);
+        frame.material.clear();
+        frame.material.extend_from_slice(&p.material);
+    }
+}

@@ -12,3 +12,7 @@
 
 pub mod atomic;
 pub mod vtp;
+pub mod legacy_vtk;
+pub mod motion;
+pub mod pyfloat;
+pub mod run_dir;

@@ -1,0 +1,234 @@
+//! The run folder writer: every observer of a run, driven once per step.
+
+use super::atomic::{write_atomic, AtomicFile};
+use super::{legacy_vtk, motion, vtp};
+
+use crate::error::RunError;
+use crate::frame::Frame;
+use crate::scene::{OutputSettings, Scene};
+use crate::sim::Simulation;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Header of `stats.csv` (units: s, J, J, J, m/s, m/s, rad/s, rad/s, count, count, m).
+pub const STATS_HEADER: &str = "step,time,n_particles,kinetic_translational,kinetic_rotational,potential_gravity,mean_speed,max_speed,mean_angular_speed,max_angular_speed,contacts,wall_contacts,max_overlap\n";
+
+/// Writes a run folder (layout in [`crate::output`]).
+pub struct RunWriter {
+    dir: PathBuf,
+    settings: OutputSettings,
+    steps: u64,
+    motion: Option<AtomicFile>,
+    stats: Option<AtomicFile>,
+    text: Vec<u8>,
+    stats_text: Vec<u8>,
+    buf: Vec<u8>,
+    frame: Frame,
+    vtk_entries: Vec<(f64, String)>,
+    vtp_entries: Vec<(f64, String)>,
+    wall_entries: Vec<(f64, String)>,
+    walls: Vec<crate::frame::WallShape>,
+}
+
+fn io(what: String) -> impl FnOnce(std::io::Error) -> RunError {
+    move |e| RunError::io(what, e)
+}
+
+/// Remove frame files a previous run left in the same folder (they would mix with this run's).
+fn remove_stale(dir: &Path, prefix: &str, ext: &str) {
+    if let Ok(rd) = std::fs::read_dir(dir) {
+        for e in rd.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with(prefix) && name.ends_with(ext) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
+impl RunWriter {
+    /// Create the run folder and its files for `scene`.
+    pub fn create(dir: &Path, scene: &Scene) -> Result<RunWriter, RunError> {
+        let d = dir.display();
+        std::fs::create_dir_all(dir).map_err(io(format!("cannot create the output folder {d}")))?;
+        write_atomic(&dir.join("scene.toml"), scene.source_text.as_bytes())
+            .map_err(io(format!("cannot write into the output folder {d}")))?;
+        let s = scene.output.clone();
+        if s.vtk {
+            let o = dir.join("output");
+            std::fs::create_dir_all(&o).map_err(io(format!("cannot create {}", o.display())))?;
+            remove_stale(&o, "ptcl_", ".vtk");
+        }
+        if s.vtp {
+            for sub in ["particles", "walls"] {
+                let o = dir.join(sub);
+                std::fs::create_dir_all(&o).map_err(io(format!("cannot create {}", o.display())))?;
+                remove_stale(&o, sub, ".vtp");
+            }
+        }
+        let n = scene.n_particles();
+        let motion = if s.motion {
+            let path = dir.join("motion_data.txt");
+            let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
+            f.write_all(motion::header(n).as_bytes()).map_err(io(format!("cannot write {}", path.display())))?;
+            Some(f)
+        } else {
+            None
+        };
+        let stats = if s.stats {
+            let path = dir.join("stats.csv");
+            let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
+            f.write_all(STATS_HEADER.as_bytes()).map_err(io(format!("cannot write {}", path.display())))?;
+            Some(f)
+        } else {
+            None
+        };
+        Ok(RunWriter {
+            dir: dir.to_path_buf(),
+            settings: s,
+            steps: scene.steps,
+            motion,
+            stats,
+            text: Vec::with_capacity(1 << 20),
+            stats_text: Vec::with_capacity(1 << 16),
+            buf: Vec::new(),
+            frame: Frame::default(),
+            vtk_entries: Vec::new(),
+            vtp_entries: Vec::new(),
+            wall_entries: Vec::new(),
+            walls: scene.wall_shapes(),
+        })
+    }
+
+    /// Record the state after a step (call once for step 0 too).
+    pub fn observe(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        let step = sim.step;
+        let time = sim.time();
+        let s = &self.settings;
+        if let Some(f) = self.motion.as_mut() {
+            if step % s.motion_every == 0 {
+                motion::push_rows(&mut self.text, step, time, &sim.world.particles);
+                if self.text.len() > (1 << 20) {
+                    f.write_all(&self.text).map_err(io("cannot write motion_data.txt".into()))?;
+                    self.text.clear();
+                }
+            }
+        }
+        if let Some(f) = self.stats.as_mut() {
+            if step % s.stats_every == 0 {
+                let st = sim.stats();
+                let _ = writeln!(
+                    self.stats_text,
+                    "{step},{time},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e}",
+                    sim.world.particles.len(),
+                    st.kinetic_translational,
+                    st.kinetic_rotational,
+                    st.potential_gravity,
+                    st.mean_speed,
+                    st.max_speed,
+                    st.mean_angular_speed,
+                    st.max_angular_speed,
+                    st.contacts,
+                    st.wall_contacts,
+                    st.max_overlap
+                );
+                if self.stats_text.len() > (1 << 16) {
+                    f.write_all(&self.stats_text).map_err(io("cannot write stats.csv".into()))?;
+                    self.stats_text.clear();
+                }
+            }
+        }
+        if step % s.output_frequency == 0 && step < self.steps {
+            self.write_frame(sim)?;
+        }
+        Ok(())
+    }
+
+    fn write_frame(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        let k = (sim.step / self.settings.output_frequency) as usize;
+        let time = sim.time();
+        let p = &sim.world.particles;
+        if self.settings.vtk {
+            let name = legacy_vtk::file_name(k);
+            legacy_vtk::encode(&mut self.buf, k, sim.step, time, p);
+            let path = self.dir.join("output").join(&name);
+            write_atomic(&path, &self.buf).map_err(io(format!("cannot write {}", path.display())))?;
+            self.vtk_entries.push((time, name));
+        }
+        if self.settings.vtp {
+            sim.fill_frame(&mut self.frame);
+            let name = format!("particles_{k:04}.vtp");
+            let path = self.dir.join("particles").join(&name);
+            vtp::write_particles_vtp(&path, &self.frame, self.settings.vtp_compress)
+                .map_err(io(format!("cannot write {}", path.display())))?;
+            self.vtp_entries.push((time, format!("particles/{name}")));
+            if !self.walls.is_empty() {
+                let (lo, hi) = region(&p.position, &p.radius);
+                let wname = format!("walls_{k:04}.vtp");
+                let wpath = self.dir.join("walls").join(&wname);
+                vtp::write_walls_vtp(&wpath, &self.walls, lo, hi)
+                    .map_err(io(format!("cannot write {}", wpath.display())))?;
+                self.wall_entries.push((time, format!("walls/{wname}")));
+            }
+        }
+        // Keep the series files current so an interrupted run stays readable (often early, then every 10th).
+        let frames = self.vtk_entries.len().max(self.vtp_entries.len());
+        if frames <= 10 || frames % 10 == 0 {
+            self.write_series()?;
+        }
+        Ok(())
+    }
+
+    fn write_series(&self) -> Result<(), RunError> {
+        if self.settings.vtk {
+            let path = self.dir.join("output").join("ptcl.vtk.series");
+            write_atomic(&path, legacy_vtk::series_json(&self.vtk_entries).as_bytes())
+                .map_err(io(format!("cannot write {}", path.display())))?;
+        }
+        if self.settings.vtp {
+            let path = self.dir.join("particles.pvd");
+            vtp::write_pvd(&path, &self.vtp_entries).map_err(io(format!("cannot write {}", path.display())))?;
+            if !self.wall_entries.is_empty() {
+                let path = self.dir.join("walls.pvd");
+                vtp::write_pvd(&path, &self.wall_entries).map_err(io(format!("cannot write {}", path.display())))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Close every file (renaming it into place) and write `run.log`.
+    pub fn finish(mut self, log: &str) -> Result<(), RunError> {
+        if let Some(mut f) = self.motion.take() {
+            f.write_all(&self.text).map_err(io("cannot write motion_data.txt".into()))?;
+            f.commit().map_err(io("cannot write motion_data.txt".into()))?;
+        }
+        if let Some(mut f) = self.stats.take() {
+            f.write_all(&self.stats_text).map_err(io("cannot write stats.csv".into()))?;
+            f.commit().map_err(io("cannot write stats.csv".into()))?;
+        }
+        self.write_series()?;
+        let path = self.dir.join("run.log");
+        write_atomic(&path, log.as_bytes()).map_err(io(format!("cannot write {}", path.display())))
+    }
+}
+
+/// Bounding box of the particles (centres ± radius), m, padded by 5 % of its size (at least 2 radii).
+fn region(pos: &[[f64; 3]], radius: &[f64]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut rmax = 0.0f64;
+    for (x, &r) in pos.iter().zip(radius) {
+        rmax = rmax.max(r);
+        for k in 0..3 {
+            lo[k] = lo[k].min(x[k] - r);
+            hi[k] = hi[k].max(x[k] + r);
+        }
+    }
+    let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let pad = (0.05 * size).max(2.0 * rmax);
+    for k in 0..3 {
+        lo[k] -= pad;
+        hi[k] += pad;
+    }
+    (lo, hi)
+}

@@ -1,0 +1,122 @@
+//! Running a scene into a run folder: checks, the step loop, observers, the run log.
+
+use crate::error::RunError;
+use crate::output::run_dir::RunWriter;
+use crate::scene::Scene;
+use crate::sim::{Simulation, TimeStepLimits};
+use std::path::Path;
+use std::time::Instant;
+
+/// What a finished (or stopped) run reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummary {
+    /// Steps done.
+    pub steps: u64,
+    /// Wall time of the step loop including output, s.
+    pub wall_seconds: f64,
+    /// Steps per second of wall time.
+    pub steps_per_second: f64,
+    /// Simulation time reached, s.
+    pub final_time: f64,
+    /// Number of particles.
+    pub particles: usize,
+    /// Neighbour-list builds.
+    pub neighbour_builds: u64,
+}
+
+/// Options of a run.
+pub struct RunOptions<'a> {
+    /// Run even above the stability limit of the time step.
+    pub allow_unstable: bool,
+    /// Called with the number of steps done, every `progress_every` steps.
+    pub progress: Option<&'a mut dyn FnMut(u64)>,
+    /// Steps between progress calls.
+    pub progress_every: u64,
+    /// Called with each warning.
+    pub warn: &'a mut dyn FnMut(&str),
+}
+
+/// Check the time step against the scene's limits: a warning above the tutorial's recommendation,
+/// an error above the stability limit unless allowed.
+pub fn check_time_step(scene: &Scene, allow_unstable: bool, warn: &mut dyn FnMut(&str)) -> Result<(), RunError> {
+    let lim = TimeStepLimits::of(scene);
+    let dt = scene.time_step;
+    if dt > lim.stability {
+        let msg = format!(
+            "{}: key `simulation.time_step`: Δt = {dt:e} s exceeds the stability limit {:.3e} s of the \
+             stiffest, lightest contact (2/ω₀·(√(1+ζ²)−ζ)); use Δt ≤ {:.3e} s (π/10·√(m/k_n)), or pass --allow-unstable",
+            scene.source_name, lim.stability, lim.recommended
+        );
+        if !allow_unstable {
+            return Err(RunError::Unstable(msg));
+        }
+        warn(&format!("warning: {msg}; running anyway (--allow-unstable)"));
+    } else if dt > lim.recommended {
+        warn(&format!(
+            "warning: Δt = {dt:e} s is above the recommended π/10·√(m/k_n) = {:.3e} s for the lightest particle",
+            lim.recommended
+        ));
+    }
+    Ok(())
+}
+
+/// Run `scene` into folder `dir`.
+pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSummary, RunError> {
+    check_time_step(scene, opts.allow_unstable, opts.warn)?;
+    let mut writer = RunWriter::create(dir, scene)?;
+    let mut sim = Simulation::new(scene);
+    let start = Instant::now();
+    let mut progress = opts.progress;
+    let every = opts.progress_every.max(1);
+    let mut failure = None;
+    // Forces at step 0 so the first frame reports contacts and forces.
+    if let Err(e) = sim.compute_forces() {
+        failure = Some(e);
+    }
+    if failure.is_none() {
+        writer.observe(&sim)?;
+        while sim.step < scene.steps {
+            if let Err(e) = sim.step() {
+                failure = Some(e);
+                break;
+            }
+            writer.observe(&sim)?;
+            if sim.step % every == 0 {
+                if let Some(p) = progress.as_mut() {
+                    p(sim.step);
+                }
+            }
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let summary = RunSummary {
+        steps: sim.step,
+        wall_seconds: wall,
+        steps_per_second: if wall > 0.0 { sim.step as f64 / wall } else { 0.0 },
+        final_time: sim.time(),
+        particles: sim.world.particles.len(),
+        neighbour_builds: sim.list.builds,
+    };
+    let status = match &failure {
+        None => "completed".to_string(),
+        Some(e) => format!("stopped: {e}"),
+    };
+    let log = format!(
+        "grains {}\nscene: {}\nstatus: {status}\nparticles: {}\nsteps: {} of {}\nsimulated time: {} s\nwall time: {:.6} s\nsteps per second: {:.1}\nneighbour list builds: {}\nthreads: {}\n",
+        crate::VERSION,
+        scene.source_name,
+        summary.particles,
+        summary.steps,
+        scene.steps,
+        summary.final_time,
+        summary.wall_seconds,
+        summary.steps_per_second,
+        summary.neighbour_builds,
+        rayon::current_num_threads(),
+    );
+    writer.finish(&log)?;
+    match failure {
+        None => Ok(summary),
+        Some(e) => Err(e.into()),
+    }
+}
