@@ -1,10 +1,19 @@
 //! The `grains` command line.
 
-use clap::{Parser, Subcommand};
+use clap::{Args, FromArgMatches, Parser, Subcommand};
+use grains_core::run::{run_scene, RunOptions};
+use grains_core::{RunError, Scene};
+use std::io::IsTerminal;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "grains", version, about = "grains: a discrete element method simulator for granular materials")]
+#[command(
+    name = "grains",
+    version,
+    about = "grains: a discrete element method simulator for granular materials",
+    after_help = "Start with `grains run` (the tutorial case) and `grains help scene` (every scene key)."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -12,9 +21,14 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run a scene (the built-in tutorial case when no file is given) into a run folder.
+    Run(RunArgs),
+    /// Print every scene-file key with its unit (`grains help scene` shows the same).
+    #[command(long_about = grains_core::scene::SCENE_HELP)]
+    Scene,
     /// Write ParaView's view script DIR/view.py for a run folder.
     Paraview(grains_post::paraview::ParaviewArgs),
-    /// Plot DIR/stats.csv to PNG and SVG.
+    /// Plot DIR/stats.csv to PNG and SVG in DIR/plots/.
     Plot(grains_post::plot::PlotArgs),
     /// Ray-trace the run's frames to PNG and a video.
     Render(grains_post::render::RenderArgs),
@@ -29,9 +43,141 @@ enum ExportCommand {
     Blender(grains_post::gltf::GltfArgs),
 }
 
+#[derive(Args)]
+struct RunArgs {
+    /// Scene file (TOML). Without one, the built-in tutorial case (examples/tutorial.toml) runs.
+    scene: Option<PathBuf>,
+    /// Run folder [default: the scene file's name without extension, in the current directory].
+    #[arg(long, short)]
+    out: Option<PathBuf>,
+    /// Run even when the time step exceeds the stability limit.
+    #[arg(long)]
+    allow_unstable: bool,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// After the run, also plot and render a video (`grains plot` + `grains render`).
+    #[arg(long)]
+    render: bool,
+}
+
+/// Build a post-processing command's options as if typed on the command line.
+fn post_args<T: Args + FromArgMatches>(argv: &[&str]) -> Result<T, String> {
+    let cmd = T::augment_args(clap::Command::new("grains"));
+    let m = cmd.try_get_matches_from(argv).map_err(|e| e.to_string())?;
+    T::from_arg_matches(&m).map_err(|e| e.to_string())
+}
+
+fn run(a: &RunArgs) -> ExitCode {
+    if let Some(t) = a.threads {
+        if t == 0 {
+            eprintln!("error: --threads must be ≥ 1");
+            return ExitCode::from(2);
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(t).build_global() {
+            eprintln!("error: cannot start {t} threads: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    let scene = match &a.scene {
+        Some(p) => match Scene::load(p) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        },
+        None => Scene::tutorial(),
+    };
+    let dir = a.out.clone().unwrap_or_else(|| grains_core::scene::default_out_dir(a.scene.as_deref()));
+    let tty = std::io::stderr().is_terminal();
+    let bar = if tty {
+        let b = indicatif::ProgressBar::new(scene.steps);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40.cyan/blue} {pos}/{len} steps  {per_sec}  eta {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let mut on_progress = |s: u64| {
+        if let Some(b) = &bar {
+            b.set_position(s);
+        }
+    };
+    let mut warn = |w: &str| {
+        if let Some(b) = &bar {
+            b.suspend(|| eprintln!("{w}"));
+        } else {
+            eprintln!("{w}");
+        }
+    };
+    let every = (scene.steps / 200).max(1);
+    let result = run_scene(
+        &scene,
+        &dir,
+        RunOptions {
+            allow_unstable: a.allow_unstable,
+            progress: if tty { Some(&mut on_progress) } else { None },
+            progress_every: every,
+            warn: &mut warn,
+        },
+    );
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    match result {
+        Ok(s) => {
+            println!(
+                "grains: {} steps of {} particle{} ({} s simulated) in {:.3} s wall time, {:.0} steps/s; wrote {}",
+                s.steps,
+                s.particles,
+                if s.particles == 1 { "" } else { "s" },
+                s.final_time,
+                s.wall_seconds,
+                s.steps_per_second,
+                dir.display()
+            );
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(match e {
+                RunError::Scene(_) | RunError::Unstable(_) => 2,
+                RunError::Io { .. } => 2,
+                RunError::Physics(_) => 3,
+            });
+        }
+    }
+    if a.render {
+        let d = dir.to_string_lossy().into_owned();
+        let steps: [(&str, Result<(), String>); 2] = [
+            ("plot", post_args(&["grains", &d]).and_then(|p| grains_post::plot::run(&p).map_err(|e| e.to_string()))),
+            (
+                "render",
+                post_args(&["grains", &d]).and_then(|p| grains_post::render::run(&p).map_err(|e| e.to_string())),
+            ),
+        ];
+        for (what, r) in steps {
+            if let Err(e) = r {
+                eprintln!("error: {what}: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    }
+    ExitCode::SUCCESS
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Command::Run(a) => return run(a),
+        Command::Scene => {
+            print!("{}", grains_core::scene::SCENE_HELP);
+            Ok(())
+        }
         Command::Paraview(a) => grains_post::paraview::run(a),
         Command::Plot(a) => grains_post::plot::run(a),
         Command::Render(a) => grains_post::render::run(a),

@@ -99,6 +99,8 @@ pub struct Simulation {
     wall_spring: Vec<V3>,
     wall_touch: Vec<u32>,
     wall_overlap: Vec<f64>,
+    /// Contact counts of the previous force evaluation (shares of the rolling-torque limit).
+    contacts_before: Vec<u32>,
 }
 
 /// Fixed chunk for deterministic parallel sums: the same partial sums whatever the thread count.
@@ -131,6 +133,7 @@ impl Simulation {
             wall_spring: vec![[0.0; 3]; n * nw],
             wall_touch: vec![0; n],
             wall_overlap: vec![0.0; n],
+            contacts_before: vec![0; n],
         }
     }
 
@@ -225,6 +228,10 @@ impl Simulation {
         {
             let (pos, vel, omg, rad, mass, inertia, mat) =
                 (&p.position, &p.velocity, &p.angular_velocity, &p.radius, &p.mass, &p.inertia, &p.material);
+            // The rolling torque of each contact may stop at most its share of the relative rotation
+            // (shared by the contacts of the last step), so several contacts together never reverse it.
+            let contacts = &p.n_contacts;
+            let share = |i: usize| inertia[i] / contacts[i].max(1) as f64;
             let kernel = |(k, ((((&i, &j), spring), (f, ti)), (tj, ov))): (
                 usize,
                 ((((&u32, &u32), &mut V3), (&mut V3, &mut V3)), (&mut V3, &mut f64)),
@@ -256,7 +263,7 @@ impl Simulation {
                     relative_angular_velocity: sub(omg[i], omg[j]),
                     effective_mass: effective_mass(mass[i], mass[j]),
                     effective_radius: effective_radius(rad[i], rad[j]),
-                    effective_inertia: effective_mass(inertia[i], inertia[j]),
+                    effective_inertia: effective_mass(share(i), share(j)),
                     params: table.get(mat[i], mat[j]),
                 };
                 let out = resolve(&input, spring, dt, models);
@@ -290,10 +297,12 @@ impl Simulation {
 
         // Gather pass: per particle, sum its pairs in a fixed order, then its walls.
         let failed_wall = AtomicUsize::new(usize::MAX);
+        self.contacts_before.clone_from(&self.world.particles.n_contacts);
         {
             let p = &mut self.world.particles;
             let (pos, vel, omg, rad, mass, inertia, mat) =
                 (&p.position, &p.velocity, &p.angular_velocity, &p.radius, &p.mass, &p.inertia, &p.material);
+            let contacts_before: &[u32] = &self.contacts_before;
             let l = &self.list;
             let (pf, pti, ptj, pov) = (&self.pair_force, &self.pair_torque_i, &self.pair_torque_j, &self.pair_overlap);
             let walls = &self.world.walls;
@@ -344,7 +353,7 @@ impl Simulation {
                         relative_angular_velocity: omg[i],
                         effective_mass: mass[i],
                         effective_radius: rad[i],
-                        effective_inertia: inertia[i],
+                        effective_inertia: inertia[i] / contacts_before[i].max(1) as f64,
                         params: table.get(mat[i], wall_mat[w]),
                     };
                     let out = resolve(&input, spring, dt, models);

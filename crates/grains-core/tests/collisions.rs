@@ -100,11 +100,12 @@ fn particle_on_a_wall_rebounds_with_e() {
     for e in [0.3, 0.6, 0.9, 1.0] {
         let (mut sim, _) = drop(e, 0.0, 1);
         sim.world.gravity = [0.0; 3];
+        sim.dt = 1e-6; // resolve the contact as finely as the binary test does
         sim.world.particles.position[0][1] = R + 1e-4;
         sim.world.particles.velocity[0][1] = -0.2;
         let mut touched = false;
         let mut after = 0.0;
-        run(&mut sim, 100_000, |s| {
+        run(&mut sim, 20_000, |s| {
             let p = &s.world.particles;
             touched |= p.n_contacts[0] > 0;
             if touched && p.n_contacts[0] == 0 && after == 0.0 {
