@@ -406,6 +406,9 @@ fn key_at(text: &str, offset: usize) -> String {
     let line_start = text[..offset].rfind('\n').map(|i| i + 1).unwrap_or(0);
     let line_end = text[offset..].find('\n').map(|i| offset + i).unwrap_or(text.len());
     let line = &text[line_start..line_end];
+    if line.trim_start().starts_with('[') {
+        return line.trim().trim_matches(|c| c == '[' || c == ']').trim().to_string();
+    }
     let key = line.split('=').next().filter(|_| line.contains('=')).map(|k| k.trim().to_string());
     let mut table = String::new();
     for l in text[..line_start].lines().rev() {

@@ -1,0 +1,167 @@
+//! The `grains` binary as a user runs it: the tutorial with no file, bad scenes, bad folders.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn grains(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_grains")).args(args).current_dir(cwd).output().expect("grains runs")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("grains-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const GOOD: &str = r#"[simulation]
+time_step = 1e-5
+steps = 10
+gravity = [0.0, -9.81, 0.0]
+
+[[material]]
+name = "m"
+density = 1000.0
+normal_stiffness = 1e4
+restitution = 0.9
+sliding_friction = 0.3
+
+[[particle]]
+radius = 0.01
+position = [0.0, 0.01, 0.0]
+"#;
+
+/// Run a scene whose text is `GOOD` with `from` replaced by `to`; expect exit 2, a message naming the
+/// file, the line and the key, and no output folder.
+fn expect_error(from: &str, to: &str, line: usize, key: &str, words: &str) {
+    let d = temp(&format!("bad-{line}-{}", key.replace(['.', '[', ']'], "_")));
+    let text = GOOD.replacen(from, to, 1);
+    assert_ne!(text, GOOD, "replacement {from:?} not applied");
+    std::fs::write(d.join("bad.toml"), &text).unwrap();
+    let out = grains(&["run", "bad.toml"], &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("bad.toml:{line}")), "no file:line {line} in: {err}");
+    assert!(err.contains(key), "no key {key} in: {err}");
+    assert!(err.contains(words), "no '{words}' in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!d.join("bad").exists(), "an output folder was written");
+}
+
+#[test]
+fn bad_scenes_name_file_line_key_and_write_nothing() {
+    expect_error("sliding_friction = 0.3", "sliding_friction = 0.3\nfriction = 1", 12, "friction", "unknown field");
+    expect_error("steps = 10", "steps = \"ten\"", 3, "simulation.steps", "invalid type");
+    expect_error("radius = 0.01\n", "", 13, "particle", "missing field `radius`");
+    expect_error("radius = 0.01", "radius = -0.01", 14, "particle[0].radius", "> 0");
+    expect_error("density = 1000.0", "density = 0.0", 8, "material[0].density", "> 0");
+    expect_error("normal_stiffness = 1e4", "normal_stiffness = -1.0", 9, "material[0].normal_stiffness", "> 0");
+    expect_error("restitution = 0.9", "restitution = 1.5", 10, "material[0].restitution", "(0, 1]");
+    expect_error("sliding_friction = 0.3", "sliding_friction = -0.3", 11, "material[0].sliding_friction", "≥ 0");
+    expect_error("sliding_friction = 0.3", "sliding_friction = 0.3\nrolling_friction = -1.0", 12, "material[0].rolling_friction", "≥ 0");
+    expect_error("time_step = 1e-5", "time_step = 0.0", 2, "simulation.time_step", "> 0");
+    expect_error(
+        "position = [0.0, 0.01, 0.0]\n",
+        "position = [0.0, 0.01, 0.0]\n[[particle]]\nradius = 0.01\nposition = [0.015, 0.01, 0.0]\n",
+        16,
+        "particle[1]",
+        "overlapping",
+    );
+    expect_error(
+        "[[particle]]",
+        "[[wall]]\npoint = [0.0, 0.005, 0.0]\nnormal = [0.0, 1.0, 0.0]\n\n[[particle]]",
+        17,
+        "particle[0]",
+        "overlaps wall",
+    );
+}
+
+#[test]
+fn a_wall_overlap_below_the_allowed_fraction_runs() {
+    let d = temp("ok");
+    std::fs::write(d.join("ok.toml"), GOOD).unwrap();
+    let out = grains(&["run", "ok.toml"], &d);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    // The default run folder is named after the scene file: 10 steps, all 11 motion rows.
+    let motion = std::fs::read_to_string(d.join("ok/motion_data.txt")).unwrap();
+    assert_eq!(motion.lines().count(), 1 + 11);
+}
+
+#[test]
+fn an_unwritable_output_folder_is_a_clear_error() {
+    let d = temp("unwritable");
+    std::fs::write(d.join("ok.toml"), GOOD).unwrap();
+    std::fs::write(d.join("file"), "not a folder").unwrap();
+    let out = grains(&["run", "ok.toml", "--out", "file/run"], &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("cannot create the output folder file/run"), "{err}");
+}
+
+#[test]
+fn a_time_step_above_the_stability_limit_is_refused_unless_allowed() {
+    // m = 4.19e-3 kg, k = 1e4 N/m on a wall: 2√(m/k) ≈ 1.3e-3 s; Δt = 2e-3 s is beyond it.
+    let d = temp("unstable");
+    std::fs::write(d.join("u.toml"), GOOD.replace("time_step = 1e-5", "time_step = 2e-3")).unwrap();
+    let out = grains(&["run", "u.toml"], &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("stability limit") && err.contains("--allow-unstable"), "{err}");
+    assert!(!d.join("u").exists());
+    // Above π/10 √(m/k) = 2.0e-4 s but stable: a warning, and the run goes on.
+    std::fs::write(d.join("w.toml"), GOOD.replace("time_step = 1e-5", "time_step = 4e-4")).unwrap();
+    let out = grains(&["run", "w.toml"], &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("warning") && err.contains("recommended"), "{err}");
+}
+
+#[test]
+fn grains_run_without_a_file_runs_the_tutorial_and_writes_its_files() {
+    let d = temp("tutorial");
+    let out = grains(&["run", "--out", "tut"], &d);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let t = d.join("tut");
+    // formats.md: 30001 motion rows, iterations / output_frequency = 300 VTK files, a series with real times.
+    let motion = std::fs::read_to_string(t.join("motion_data.txt")).unwrap();
+    assert_eq!(motion.lines().next(), Some("step,time,radius,x,y,z,rx,ry,rz"));
+    assert_eq!(motion.lines().count(), 30002);
+    assert!(motion.contains("\n1,1e-05,0.01,5e-06,0.01,0.0,0.0,0.0,0.0\n"), "row 1 as formats.md shows it");
+    let vtk: Vec<_> = std::fs::read_dir(t.join("output"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".vtk"))
+        .collect();
+    assert_eq!(vtk.len(), 300);
+    let series: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(t.join("output/ptcl.vtk.series")).unwrap()).unwrap();
+    let files = series["files"].as_array().unwrap();
+    assert_eq!(files.len(), 300);
+    assert_eq!(files[299]["name"], "ptcl_0299.vtk");
+    assert!((files[299]["time"].as_f64().unwrap() - 0.299).abs() < 1e-12);
+    let first = std::fs::read_to_string(t.join("output/ptcl_0000.vtk")).unwrap();
+    for needle in ["# vtk DataFile Version 3.0", "POINTS 1 float", "VERTICES 1 2", "VECTORS trans_velocity float",
+        "VECTORS rot_velocity float", "SCALARS radius float 1", "LOOKUP_TABLE default"] {
+        assert!(first.contains(needle), "{needle} missing");
+    }
+    assert!(t.join("scene.toml").exists() && t.join("run.log").exists() && t.join("stats.csv").exists());
+    // No temporary file is left behind.
+    let mut stack = vec![t.clone()];
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir).unwrap().flatten() {
+            if e.path().is_dir() {
+                stack.push(e.path());
+            }
+            assert!(!e.file_name().to_string_lossy().ends_with(".tmp"), "{:?}", e.path());
+        }
+    }
+}
+
+#[test]
+fn help_scene_lists_every_key_with_units() {
+    let out = grains(&["help", "scene"], Path::new("."));
+    let text = String::from_utf8_lossy(&out.stdout);
+    for key in ["time_step", "density", "kg/m³", "normal_stiffness", "N/m", "restitution", "output_frequency", "lattice"] {
+        assert!(text.contains(key), "{key} missing from `grains help scene`");
+    }
+}
