@@ -58,7 +58,13 @@ fn bad_scenes_name_file_line_key_and_write_nothing() {
     expect_error("normal_stiffness = 1e4", "normal_stiffness = -1.0", 9, "material[0].normal_stiffness", "> 0");
     expect_error("restitution = 0.9", "restitution = 1.5", 10, "material[0].restitution", "(0, 1]");
     expect_error("sliding_friction = 0.3", "sliding_friction = -0.3", 11, "material[0].sliding_friction", "≥ 0");
-    expect_error("sliding_friction = 0.3", "sliding_friction = 0.3\nrolling_friction = -1.0", 12, "material[0].rolling_friction", "≥ 0");
+    expect_error(
+        "sliding_friction = 0.3",
+        "sliding_friction = 0.3\nrolling_friction = -1.0",
+        12,
+        "material[0].rolling_friction",
+        "≥ 0",
+    );
     expect_error("time_step = 1e-5", "time_step = 0.0", 2, "simulation.time_step", "> 0");
     expect_error(
         "position = [0.0, 0.01, 0.0]\n",
@@ -140,8 +146,15 @@ fn grains_run_without_a_file_runs_the_tutorial_and_writes_its_files() {
     assert_eq!(files[299]["name"], "ptcl_0299.vtk");
     assert!((files[299]["time"].as_f64().unwrap() - 0.299).abs() < 1e-12);
     let first = std::fs::read_to_string(t.join("output/ptcl_0000.vtk")).unwrap();
-    for needle in ["# vtk DataFile Version 3.0", "POINTS 1 float", "VERTICES 1 2", "VECTORS trans_velocity float",
-        "VECTORS rot_velocity float", "SCALARS radius float 1", "LOOKUP_TABLE default"] {
+    for needle in [
+        "# vtk DataFile Version 3.0",
+        "POINTS 1 float",
+        "VERTICES 1 2",
+        "VECTORS trans_velocity float",
+        "VECTORS rot_velocity float",
+        "SCALARS radius float 1",
+        "LOOKUP_TABLE default",
+    ] {
         assert!(first.contains(needle), "{needle} missing");
     }
     assert!(t.join("scene.toml").exists() && t.join("run.log").exists() && t.join("stats.csv").exists());
@@ -161,7 +174,9 @@ fn grains_run_without_a_file_runs_the_tutorial_and_writes_its_files() {
 fn help_scene_lists_every_key_with_units() {
     let out = grains(&["help", "scene"], Path::new("."));
     let text = String::from_utf8_lossy(&out.stdout);
-    for key in ["time_step", "density", "kg/m³", "normal_stiffness", "N/m", "restitution", "output_frequency", "lattice"] {
+    for key in
+        ["time_step", "density", "kg/m³", "normal_stiffness", "N/m", "restitution", "output_frequency", "lattice"]
+    {
         assert!(text.contains(key), "{key} missing from `grains help scene`");
     }
 }

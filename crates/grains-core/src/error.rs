@@ -17,7 +17,11 @@ pub struct PhysicsError {
 
 impl fmt::Display for PhysicsError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "physics failure at step {} (t = {:.6e} s), particle {}: {}", self.step, self.time, self.particle, self.cause)
+        write!(
+            f,
+            "physics failure at step {} (t = {:.6e} s), particle {}: {}",
+            self.step, self.time, self.particle, self.cause
+        )
     }
 }
 

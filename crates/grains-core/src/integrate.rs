@@ -9,11 +9,16 @@ use crate::neighbour::PARALLEL_MIN;
 use crate::world::Particles;
 use rayon::prelude::*;
 
+/// Zipped per-particle fields of the drift: ((position, rotation), orientation), (velocity, ω).
+type DriftItem<'a> = (((&'a mut V3, &'a mut V3), &'a mut [f64; 4]), (&'a V3, &'a V3));
+/// Zipped per-particle fields of the kick: (velocity, ω), (((force, torque), mass), inertia).
+type KickItem<'a> = ((&'a mut V3, &'a mut V3), (((&'a V3, &'a V3), &'a f64), &'a f64));
+
 /// Advance positions, rotation vectors and orientations by `dt` (s) with the current velocities.
 /// Returns the smallest index of a particle whose new position is not finite, if any.
 pub fn drift(p: &mut Particles, dt: f64) -> Option<usize> {
     let n = p.len();
-    let one = |(((x, th), q), (v, w)): (((&mut V3, &mut V3), &mut [f64; 4]), (&V3, &V3))| {
+    let one = |(((x, th), q), (v, w)): DriftItem| {
         *x = add(*x, scale(*v, dt));
         *th = add(*th, scale(*w, dt));
         let dq = quat_from_rotvec(scale(*w, dt));
@@ -48,7 +53,7 @@ pub fn drift(p: &mut Particles, dt: f64) -> Option<usize> {
 pub fn kick(p: &mut Particles, g: V3, dt: f64, fraction: f64) -> Option<usize> {
     let h = dt * fraction;
     let n = p.len();
-    let one = |((v, w), (((f, t), m), i)): ((&mut V3, &mut V3), (((&V3, &V3), &f64), &f64))| {
+    let one = |((v, w), (((f, t), m), i)): KickItem| {
         *v = add(*v, scale(add(scale(*f, 1.0 / m), g), h));
         *w = add(*w, scale(*t, h / i));
     };

@@ -165,10 +165,7 @@ pub struct NeighbourList {
 impl NeighbourList {
     /// An empty list with skin `skin` (m).
     pub fn new(skin: f64) -> NeighbourList {
-        NeighbourList {
-            skin,
-            ..Default::default()
-        }
+        NeighbourList { skin, ..Default::default() }
     }
 
     /// Number of pairs in the list.

@@ -371,13 +371,7 @@ impl Scene {
 
     /// Walls as the post-processing tools see them.
     pub fn wall_shapes(&self) -> Vec<crate::frame::WallShape> {
-        self.walls
-            .iter()
-            .map(|w| crate::frame::WallShape::Plane {
-                point: w.point,
-                normal: w.normal,
-            })
-            .collect()
+        self.walls.iter().map(|w| crate::frame::WallShape::Plane { point: w.point, normal: w.normal }).collect()
     }
 }
 
@@ -437,13 +431,7 @@ fn serde_error(text: &str, name: &str, e: &toml::de::Error) -> SceneError {
     if message.starts_with("missing field") {
         message.push_str(" (see `grains help scene` for every key)");
     }
-    SceneError {
-        file: name.to_string(),
-        line,
-        column,
-        key,
-        message,
-    }
+    SceneError { file: name.to_string(), line, column, key, message }
 }
 
 /// One step of a key path inside the document.
@@ -499,13 +487,7 @@ impl Ctx<'_> {
             }
             None => (None, None),
         };
-        SceneError {
-            file: self.name.to_string(),
-            line,
-            column,
-            key,
-            message: message.into(),
-        }
+        SceneError { file: self.name.to_string(), line, column, key, message: message.into() }
     }
 
     fn positive(&self, path: &[Seg], v: f64, what: &str) -> Result<f64, SceneError> {
@@ -532,12 +514,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn material_index(
-        &self,
-        path: &[Seg],
-        name: &Option<String>,
-        materials: &[Material],
-    ) -> Result<usize, SceneError> {
+    fn material_index(&self, path: &[Seg], name: &Option<String>, materials: &[Material]) -> Result<usize, SceneError> {
         match name {
             None => Ok(0),
             Some(n) => materials.iter().position(|m| &m.name == n).ok_or_else(|| {
@@ -576,19 +553,13 @@ impl Ctx<'_> {
             &[sim, K("integrator")],
             &s.integrator,
             Integrator::SymplecticEuler,
-            &[
-                ("symplectic_euler", Integrator::SymplecticEuler),
-                ("velocity_verlet", Integrator::VelocityVerlet),
-            ],
+            &[("symplectic_euler", Integrator::SymplecticEuler), ("velocity_verlet", Integrator::VelocityVerlet)],
         )?;
         let tangential = self.choice(
             &[sim, K("tangential")],
             &s.tangential,
             TangentialModel::CundallStrack,
-            &[
-                ("cundall_strack", TangentialModel::CundallStrack),
-                ("reset", TangentialModel::Reset),
-            ],
+            &[("cundall_strack", TangentialModel::CundallStrack), ("reset", TangentialModel::Reset)],
         )?;
         let rolling = self.choice(
             &[sim, K("rolling")],
@@ -607,13 +578,9 @@ impl Ctx<'_> {
             s.max_initial_overlap.unwrap_or(0.01),
             "max_initial_overlap",
         )?;
-        let max_overlap =
-            self.positive(&[sim, K("max_overlap")], s.max_overlap.unwrap_or(0.5), "max_overlap")?;
-        let neighbour_skin = self.positive(
-            &[sim, K("neighbour_skin")],
-            s.neighbour_skin.unwrap_or(0.3),
-            "neighbour_skin",
-        )?;
+        let max_overlap = self.positive(&[sim, K("max_overlap")], s.max_overlap.unwrap_or(0.5), "max_overlap")?;
+        let neighbour_skin =
+            self.positive(&[sim, K("neighbour_skin")], s.neighbour_skin.unwrap_or(0.3), "neighbour_skin")?;
         let domain = match (s.domain_min, s.domain_max) {
             (None, None) => None,
             (Some(a), Some(b)) => {
@@ -624,12 +591,8 @@ impl Ctx<'_> {
                 }
                 Some((a, b))
             }
-            (Some(_), None) => {
-                return Err(self.err(&[sim, K("domain_min")], "domain_min needs domain_max too"))
-            }
-            (None, Some(_)) => {
-                return Err(self.err(&[sim, K("domain_max")], "domain_max needs domain_min too"))
-            }
+            (Some(_), None) => return Err(self.err(&[sim, K("domain_min")], "domain_min needs domain_max too")),
+            (None, Some(_)) => return Err(self.err(&[sim, K("domain_max")], "domain_max needs domain_min too")),
         };
 
         // Materials.
@@ -719,15 +682,18 @@ impl Ctx<'_> {
             for k in 0..3 {
                 let span = hi[k] - lo[k] - 2.0 * radius;
                 if span < 0.0 {
-                    return Err(self.err(&p("max"), format!(
-                        "the box is narrower than one particle along axis {k}: max − min must be ≥ 2 × radius"
-                    )));
+                    return Err(self.err(
+                        &p("max"),
+                        format!("the box is narrower than one particle along axis {k}: max − min must be ≥ 2 × radius"),
+                    ));
                 }
                 counts[k] = (span / spacing + 1e-9).floor() as usize + 1;
             }
             let total = counts[0].saturating_mul(counts[1]).saturating_mul(counts[2]);
             if total > 50_000_000 {
-                return Err(self.err(&p("spacing"), format!("the lattice would hold {total} particles; at most 50,000,000")));
+                return Err(
+                    self.err(&p("spacing"), format!("the lattice would hold {total} particles; at most 50,000,000"))
+                );
             }
             let mut rng = crate::math::SplitMix64::new(l.seed.unwrap_or(1));
             for iz in 0..counts[2] {
@@ -779,11 +745,14 @@ impl Ctx<'_> {
         }
         if let Some((a, b)) = crate::neighbour::first_overlap(&parts.position, &parts.radius, max_initial_overlap) {
             let d = crate::math::dist(parts.position[a], parts.position[b]);
-            return Err(self.err(&origin[b], format!(
-                "particles {a} and {b} start overlapping by {:.3e} m, more than max_initial_overlap = {} × radius",
-                parts.radius[a] + parts.radius[b] - d,
-                max_initial_overlap
-            )));
+            return Err(self.err(
+                &origin[b],
+                format!(
+                    "particles {a} and {b} start overlapping by {:.3e} m, more than max_initial_overlap = {} × radius",
+                    parts.radius[a] + parts.radius[b] - d,
+                    max_initial_overlap
+                ),
+            ));
         }
 
         // Output.
@@ -791,7 +760,8 @@ impl Ctx<'_> {
         let out = K("output");
         let output_frequency = o.output_frequency.unwrap_or(100);
         if output_frequency == 0 {
-            return Err(self.err(&[out, K("output_frequency")], "output_frequency must be an integer ≥ 1 (steps between frames)"));
+            return Err(self
+                .err(&[out, K("output_frequency")], "output_frequency must be an integer ≥ 1 (steps between frames)"));
         }
         let motion_every = o.motion_every.unwrap_or(if parts.radius.len() <= 10 { 1 } else { output_frequency });
         if motion_every == 0 {

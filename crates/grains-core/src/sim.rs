@@ -30,11 +30,7 @@ impl TimeStepLimits {
             let rho = scene.materials[p.material[i]].density;
             m_min = m_min.min(crate::world::sphere_mass(p.radius[i], rho));
         }
-        let k_max = scene
-            .materials
-            .iter()
-            .map(|m| m.normal_stiffness.max(m.tangential_stiffness))
-            .fold(0.0, f64::max);
+        let k_max = scene.materials.iter().map(|m| m.normal_stiffness.max(m.tangential_stiffness)).fold(0.0, f64::max);
         let zeta = scene
             .materials
             .iter()
@@ -103,6 +99,12 @@ pub struct Simulation {
     contacts_before: Vec<u32>,
 }
 
+/// Zipped per-pair fields of the pair pass: (index, (((i, j), spring), (force, torque on i)), (torque on j, overlap)).
+type PairItem<'a> = (usize, ((((&'a u32, &'a u32), &'a mut V3), (&'a mut V3, &'a mut V3)), (&'a mut V3, &'a mut f64)));
+/// Zipped per-particle fields of the gather pass:
+/// (index, (((force, torque), contacts), wall springs), (wall contacts, largest wall overlap)).
+type GatherItem<'a> = (usize, ((((&'a mut V3, &'a mut V3), &'a mut u32), &'a mut [V3]), (&'a mut u32, &'a mut f64)));
+
 /// Fixed chunk for deterministic parallel sums: the same partial sums whatever the thread count.
 const SUM_CHUNK: usize = 4096;
 
@@ -118,10 +120,7 @@ impl Simulation {
             list: NeighbourList::new(scene.neighbour_skin * rmax),
             step: 0,
             dt: scene.time_step,
-            models: Models {
-                tangential: scene.tangential,
-                rolling: scene.rolling,
-            },
+            models: Models { tangential: scene.tangential, rolling: scene.rolling },
             integrator: scene.integrator,
             max_overlap: scene.max_overlap,
             domain: scene.domain,
@@ -173,12 +172,7 @@ impl Simulation {
     }
 
     fn fail(&self, particle: usize, cause: String) -> PhysicsError {
-        PhysicsError {
-            step: self.step,
-            time: self.time(),
-            particle,
-            cause,
-        }
+        PhysicsError { step: self.step, time: self.time(), particle, cause }
     }
 
     fn check_finite(&self, bad: Option<usize>, what: &str) -> Result<(), PhysicsError> {
@@ -199,10 +193,9 @@ impl Simulation {
         };
         match bad {
             None => Ok(()),
-            Some(i) => Err(self.fail(
-                i,
-                format!("particle lost: it left the domain box {lo:?}..{hi:?} at {:?}", pos[i]),
-            )),
+            Some(i) => {
+                Err(self.fail(i, format!("particle lost: it left the domain box {lo:?}..{hi:?} at {:?}", pos[i])))
+            }
         }
     }
 
@@ -232,10 +225,7 @@ impl Simulation {
             // (shared by the contacts of the last step), so several contacts together never reverse it.
             let contacts = &p.n_contacts;
             let share = |i: usize| inertia[i] / contacts[i].max(1) as f64;
-            let kernel = |(k, ((((&i, &j), spring), (f, ti)), (tj, ov))): (
-                usize,
-                ((((&u32, &u32), &mut V3), (&mut V3, &mut V3)), (&mut V3, &mut f64)),
-            )| {
+            let kernel = |(k, ((((&i, &j), spring), (f, ti)), (tj, ov))): PairItem| {
                 let (i, j) = (i as usize, j as usize);
                 let d = sub(pos[j], pos[i]);
                 let cut = rad[i] + rad[j];
@@ -308,10 +298,7 @@ impl Simulation {
             let walls = &self.world.walls;
             let wall_mat = &self.world.wall_material;
             let nw = walls.len().max(1);
-            let gather = |(i, ((((force, torque), count), springs), (touch, wov))): (
-                usize,
-                ((((&mut V3, &mut V3), &mut u32), &mut [V3]), (&mut u32, &mut f64)),
-            )| {
+            let gather = |(i, ((((force, torque), count), springs), (touch, wov))): GatherItem| {
                 let mut f = [0.0; 3];
                 let mut t = [0.0; 3];
                 let mut c = 0u32;

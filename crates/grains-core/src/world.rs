@@ -56,7 +56,8 @@ pub fn no_tension_restitution(zeta: f64) -> f64 {
         let (k2x, k2v) = f(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
         let (k3x, k3v) = f(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
         let (k4x, k4v) = f(x + h * k3x, v + h * k3v);
-        let (nx, nv) = (x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x), v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v));
+        let (nx, nv) =
+            (x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x), v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v));
         let (g0, g1) = (x + 2.0 * zeta * v, nx + 2.0 * zeta * nv);
         if g1 <= 0.0 && nv < 0.0 {
             let w = g0 / (g0 - g1);
@@ -235,9 +236,7 @@ impl World {
             n_contacts: vec![0; n],
             ..Default::default()
         };
-        p.mass = (0..n)
-            .map(|i| sphere_mass(p.radius[i], scene.materials[init.material[i]].density))
-            .collect();
+        p.mass = (0..n).map(|i| sphere_mass(p.radius[i], scene.materials[init.material[i]].density)).collect();
         p.inertia = (0..n).map(|i| sphere_inertia(p.mass[i], p.radius[i])).collect();
         World {
             particles: p,

@@ -44,7 +44,9 @@ fn run_with_threads(threads: usize, dir: &Path) {
     scene.steps = 400;
     scene.output.output_frequency = 100;
     scene.output.stats_every = 10;
-    let text = scene.source_text.replace("max = [0.115, 0.115, 0.115]", "max = [0.115, 0.325, 0.115]")
+    let text = scene
+        .source_text
+        .replace("max = [0.115, 0.115, 0.115]", "max = [0.115, 0.325, 0.115]")
         .replace("point = [0.0, 0.2, 0.0]", "point = [0.0, 0.4, 0.0]")
         .replace("steps = 50000", "steps = 400")
         .replace("output_frequency = 500", "output_frequency = 100");
@@ -52,8 +54,12 @@ fn run_with_threads(threads: usize, dir: &Path) {
     assert_eq!(scene.n_particles(), 3000);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
-        run_scene(&scene, dir, RunOptions { allow_unstable: false, progress: None, progress_every: 1, warn: &mut |_| {} })
-            .unwrap()
+        run_scene(
+            &scene,
+            dir,
+            RunOptions { allow_unstable: false, progress: None, progress_every: 1, warn: &mut |_| {} },
+        )
+        .unwrap()
     });
 }
 

@@ -65,16 +65,13 @@ pub fn resolve(c: &ContactInput, spring: &mut V3, dt: f64, models: Models) -> Co
     let v_t = sub(c.relative_velocity, scale(n, vn));
     let k_t = p.tangential_stiffness;
     let eta_t = 2.0 * p.tangential_damping_factor * (c.effective_mass * k_t).sqrt();
-    let f_t = tangential::tangential_force(
-        spring,
-        n,
-        v_t,
-        dt,
-        k_t,
-        eta_t,
-        p.sliding_friction * fn_mag,
-        models.tangential,
-    );
+    let law = tangential::TangentialLaw {
+        stiffness: k_t,
+        damping: eta_t,
+        limit: p.sliding_friction * fn_mag,
+        model: models.tangential,
+    };
+    let f_t = tangential::tangential_force(spring, n, v_t, dt, law);
     let rolling_torque = match models.rolling {
         RollingModel::Cdt => rolling::cdt_torque(
             c.relative_angular_velocity,
@@ -86,10 +83,5 @@ pub fn resolve(c: &ContactInput, spring: &mut V3, dt: f64, models: Models) -> Co
         ),
         RollingModel::None => [0.0; 3],
     };
-    ContactOutput {
-        force: add(scale(n, -fn_mag), f_t),
-        tangential: f_t,
-        rolling_torque,
-        normal_force: fn_mag,
-    }
+    ContactOutput { force: add(scale(n, -fn_mag), f_t), tangential: f_t, rolling_torque, normal_force: fn_mag }
 }

@@ -20,20 +20,24 @@ pub fn rotate_into_plane(spring: V3, n: V3) -> V3 {
     scale(projected, (len2 / plen2).sqrt())
 }
 
-/// Advance the spring `spring` (δ_t, m) by `v_t Δt`, return the tangential force on particle i, N.
-/// `tangential_velocity` v_t in m/s, `stiffness` k_t in N/m, `damping` η_t in N·s/m,
-/// `limit` μ |F_n| in N.
+/// The tangential law of one contact.
+#[derive(Debug, Clone, Copy)]
+pub struct TangentialLaw {
+    /// k_t, N/m.
+    pub stiffness: f64,
+    /// η_t, N·s/m.
+    pub damping: f64,
+    /// Coulomb limit μ |F_n|, N.
+    pub limit: f64,
+    /// What sliding does to the spring.
+    pub model: TangentialModel,
+}
+
+/// Advance the spring `spring` (δ_t, m) by `v_t Δt` (`tangential_velocity` in m/s, `dt` in s) and
+/// return the tangential force on particle i, N.
 #[inline(always)]
-pub fn tangential_force(
-    spring: &mut V3,
-    n: V3,
-    tangential_velocity: V3,
-    dt: f64,
-    stiffness: f64,
-    damping: f64,
-    limit: f64,
-    model: TangentialModel,
-) -> V3 {
+pub fn tangential_force(spring: &mut V3, n: V3, tangential_velocity: V3, dt: f64, law: TangentialLaw) -> V3 {
+    let TangentialLaw { stiffness, damping, limit, model } = law;
     let s = add(rotate_into_plane(*spring, n), scale(tangential_velocity, dt));
     let trial = sub(scale(s, -stiffness), scale(tangential_velocity, damping));
     let mag = norm(trial);

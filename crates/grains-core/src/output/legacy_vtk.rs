@@ -47,10 +47,7 @@ pub fn file_name(k: usize) -> String {
 
 /// The JSON `.vtk.series` listing (name, time) entries.
 pub fn series_json(entries: &[(f64, String)]) -> String {
-    let files: Vec<serde_json::Value> = entries
-        .iter()
-        .map(|(t, name)| serde_json::json!({"name": name, "time": t}))
-        .collect();
-    serde_json::to_string_pretty(&serde_json::json!({"file-series-version": "1.0", "files": files}))
-        .unwrap_or_default()
+    let files: Vec<serde_json::Value> =
+        entries.iter().map(|(t, name)| serde_json::json!({"name": name, "time": t})).collect();
+    serde_json::to_string_pretty(&serde_json::json!({"file-series-version": "1.0", "files": files})).unwrap_or_default()
 }

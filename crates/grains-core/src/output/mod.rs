@@ -11,8 +11,8 @@
 //! Every file is written to a temporary name and renamed, so no reader ever sees half a file.
 
 pub mod atomic;
-pub mod vtp;
 pub mod legacy_vtk;
 pub mod motion;
 pub mod pyfloat;
 pub mod run_dir;
+pub mod vtp;

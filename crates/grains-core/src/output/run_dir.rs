@@ -13,6 +13,58 @@ use std::path::{Path, PathBuf};
 /// Header of `stats.csv` (units: s, J, J, J, m/s, m/s, rad/s, rad/s, count, count, m).
 pub const STATS_HEADER: &str = "step,time,n_particles,kinetic_translational,kinetic_rotational,potential_gravity,mean_speed,max_speed,mean_angular_speed,max_angular_speed,contacts,wall_contacts,max_overlap\n";
 
+/// Frame files are written by a background thread, so file-system latency overlaps the time steps.
+/// Buffers travel back for reuse; the first write error is reported by the next frame or by `finish`.
+struct FileWriter {
+    jobs: Option<std::sync::mpsc::SyncSender<(PathBuf, Vec<u8>)>>,
+    spare: std::sync::mpsc::Receiver<Vec<u8>>,
+    thread: Option<std::thread::JoinHandle<Result<(), RunError>>>,
+}
+
+impl FileWriter {
+    fn start() -> FileWriter {
+        let (jobs, rx) = std::sync::mpsc::sync_channel::<(PathBuf, Vec<u8>)>(8);
+        let (give_back, spare) = std::sync::mpsc::channel::<Vec<u8>>();
+        let thread = std::thread::spawn(move || {
+            let mut result = Ok(());
+            for (path, bytes) in rx {
+                if result.is_ok() {
+                    result = write_atomic(&path, &bytes).map_err(io(format!("cannot write {}", path.display())));
+                }
+                let _ = give_back.send(bytes);
+            }
+            result
+        });
+        FileWriter { jobs: Some(jobs), spare, thread: Some(thread) }
+    }
+
+    /// A cleared buffer (a returned one when available).
+    fn buffer(&self) -> Vec<u8> {
+        let mut b = self.spare.try_recv().unwrap_or_default();
+        b.clear();
+        b
+    }
+
+    fn send(&mut self, path: PathBuf, bytes: Vec<u8>) -> Result<(), RunError> {
+        let sent = self.jobs.as_ref().map(|j| j.send((path, bytes)).is_ok()).unwrap_or(false);
+        if sent {
+            Ok(())
+        } else {
+            self.join()
+        }
+    }
+
+    fn join(&mut self) -> Result<(), RunError> {
+        self.jobs = None;
+        match self.thread.take() {
+            Some(t) => t
+                .join()
+                .unwrap_or_else(|_| Err(RunError::io("frame writer", std::io::Error::other("writer thread failed")))),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Writes a run folder (layout in [`crate::output`]).
 pub struct RunWriter {
     dir: PathBuf,
@@ -22,12 +74,14 @@ pub struct RunWriter {
     stats: Option<AtomicFile>,
     text: Vec<u8>,
     stats_text: Vec<u8>,
-    buf: Vec<u8>,
+    files: FileWriter,
     frame: Frame,
     vtk_entries: Vec<(f64, String)>,
     vtp_entries: Vec<(f64, String)>,
     wall_entries: Vec<(f64, String)>,
     walls: Vec<crate::frame::WallShape>,
+    wall_region: Option<([f64; 3], [f64; 3])>,
+    wall_file: String,
 }
 
 fn io(what: String) -> impl FnOnce(std::io::Error) -> RunError {
@@ -91,12 +145,14 @@ impl RunWriter {
             stats,
             text: Vec::with_capacity(1 << 20),
             stats_text: Vec::with_capacity(1 << 16),
-            buf: Vec::new(),
+            files: FileWriter::start(),
             frame: Frame::default(),
             vtk_entries: Vec::new(),
             vtp_entries: Vec::new(),
             wall_entries: Vec::new(),
             walls: scene.wall_shapes(),
+            wall_region: None,
+            wall_file: String::new(),
         })
     }
 
@@ -150,25 +206,33 @@ impl RunWriter {
         let p = &sim.world.particles;
         if self.settings.vtk {
             let name = legacy_vtk::file_name(k);
-            legacy_vtk::encode(&mut self.buf, k, sim.step, time, p);
-            let path = self.dir.join("output").join(&name);
-            write_atomic(&path, &self.buf).map_err(io(format!("cannot write {}", path.display())))?;
+            let mut buf = self.files.buffer();
+            legacy_vtk::encode(&mut buf, k, sim.step, time, p);
+            self.files.send(self.dir.join("output").join(&name), buf)?;
             self.vtk_entries.push((time, name));
         }
         if self.settings.vtp {
             sim.fill_frame(&mut self.frame);
             let name = format!("particles_{k:04}.vtp");
-            let path = self.dir.join("particles").join(&name);
-            vtp::write_particles_vtp(&path, &self.frame, self.settings.vtp_compress)
-                .map_err(io(format!("cannot write {}", path.display())))?;
+            let mut buf = self.files.buffer();
+            vtp::encode_particles_vtp(&self.frame, self.settings.vtp_compress, &mut buf);
+            self.files.send(self.dir.join("particles").join(&name), buf)?;
             self.vtp_entries.push((time, format!("particles/{name}")));
             if !self.walls.is_empty() {
+                // A new walls file only when the particles leave the region of the last one; the
+                // walls.pvd lists the current file at every frame time.
                 let (lo, hi) = region(&p.position, &p.radius);
-                let wname = format!("walls_{k:04}.vtp");
-                let wpath = self.dir.join("walls").join(&wname);
-                vtp::write_walls_vtp(&wpath, &self.walls, lo, hi)
-                    .map_err(io(format!("cannot write {}", wpath.display())))?;
-                self.wall_entries.push((time, format!("walls/{wname}")));
+                let inside = self.wall_region.is_some_and(|(a, b)| (0..3).all(|k| lo[k] >= a[k] && hi[k] <= b[k]));
+                if !inside {
+                    let (lo, hi) = grow(lo, hi, 0.25);
+                    let wname = format!("walls_{k:04}.vtp");
+                    let mut buf = self.files.buffer();
+                    vtp::encode_walls_vtp(&self.walls, lo, hi, &mut buf);
+                    self.files.send(self.dir.join("walls").join(&wname), buf)?;
+                    self.wall_region = Some((lo, hi));
+                    self.wall_file = format!("walls/{wname}");
+                }
+                self.wall_entries.push((time, self.wall_file.clone()));
             }
         }
         // Keep the series files current so an interrupted run stays readable (often early, then every 10th).
@@ -198,6 +262,7 @@ impl RunWriter {
 
     /// Close every file (renaming it into place) and write `run.log`.
     pub fn finish(mut self, log: &str) -> Result<(), RunError> {
+        self.files.join()?;
         if let Some(mut f) = self.motion.take() {
             f.write_all(&self.text).map_err(io("cannot write motion_data.txt".into()))?;
             f.commit().map_err(io("cannot write motion_data.txt".into()))?;
@@ -229,6 +294,16 @@ fn region(pos: &[[f64; 3]], radius: &[f64]) -> ([f64; 3], [f64; 3]) {
     for k in 0..3 {
         lo[k] -= pad;
         hi[k] += pad;
+    }
+    (lo, hi)
+}
+
+/// The box `lo..hi` enlarged by `fraction` of its largest size on every side.
+fn grow(mut lo: [f64; 3], mut hi: [f64; 3], fraction: f64) -> ([f64; 3], [f64; 3]) {
+    let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    for k in 0..3 {
+        lo[k] -= fraction * size;
+        hi[k] += fraction * size;
     }
     (lo, hi)
 }

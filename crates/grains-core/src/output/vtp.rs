@@ -176,14 +176,8 @@ fn particle_arrays(frame: &Frame) -> Vec<ArrayDesc<'_>> {
     };
     use Section::*;
     vec![
-        ArrayDesc {
-            tuples: 1,
-            ..a(Field, "TimeValue", "Float64", 1, Src::F1(std::slice::from_ref(&frame.time)))
-        },
-        ArrayDesc {
-            tuples: 1,
-            ..a(Field, "step", "Int64", 1, Src::Id(std::slice::from_ref(&frame.step)))
-        },
+        ArrayDesc { tuples: 1, ..a(Field, "TimeValue", "Float64", 1, Src::F1(std::slice::from_ref(&frame.time))) },
+        ArrayDesc { tuples: 1, ..a(Field, "step", "Int64", 1, Src::Id(std::slice::from_ref(&frame.step))) },
         a(PointData, "id", "Int64", 1, Src::Id(&frame.id)),
         a(PointData, "radius", "Float64", 1, Src::F1(&frame.radius)),
         a(PointData, "velocity", "Float64", 3, Src::F3(&frame.velocity)),
@@ -223,13 +217,7 @@ impl Default for VtpEncoder {
 impl VtpEncoder {
     /// An encoder compressing at zlib `level` (0–9; values above 9 are taken as 9).
     pub fn with_level(level: u32) -> VtpEncoder {
-        VtpEncoder {
-            level: level.min(9),
-            raw: Vec::new(),
-            packed: Vec::new(),
-            offsets: Vec::new(),
-            compressor: None,
-        }
+        VtpEncoder { level: level.min(9), raw: Vec::new(), packed: Vec::new(), offsets: Vec::new(), compressor: None }
     }
 
     /// Fill `buf` with a complete `.vtp` file for `frame` (see the module docs).
@@ -488,9 +476,7 @@ pub fn wall_quad(point: [f64; 3], normal: [f64; 3], lo: [f64; 3], hi: [f64; 3]) 
         return [point; 4];
     }
     let n = normal.map(|x| x / len);
-    let k = (0..3)
-        .min_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs()))
-        .unwrap_or(0);
+    let k = (0..3).min_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs())).unwrap_or(0);
     let mut a = [0.0; 3];
     a[k] = 1.0;
     let an = dot(a, n);
@@ -662,9 +648,8 @@ fn parse_tag(s: &str) -> Result<(XmlTag, &str), VtpError> {
             _ => return err(format!("tag <{name}>: attribute `{key}` has an unquoted value")),
         };
         s = &s[1..];
-        let end = s
-            .find(quote)
-            .ok_or_else(|| VtpError(format!("tag <{name}>: attribute `{key}` has no closing quote")))?;
+        let end =
+            s.find(quote).ok_or_else(|| VtpError(format!("tag <{name}>: attribute `{key}` has no closing quote")))?;
         attrs.push((key, xml_unescape(&s[..end])));
         s = &s[end + 1..];
     }
@@ -803,11 +788,10 @@ pub fn decode_vtk_xml(bytes: &[u8]) -> Result<VtkXml, VtpError> {
     if let Some(at) = head_end {
         // The AppendedData tag itself, then `_` and the binary data.
         let after = &bytes[at + 1..];
-        let gt = after
-            .iter()
-            .position(|&b| b == b'>')
-            .ok_or_else(|| VtpError("unterminated <AppendedData> tag".into()))?;
-        let tag_text = std::str::from_utf8(&after[..=gt]).map_err(|_| VtpError("malformed <AppendedData> tag".into()))?;
+        let gt =
+            after.iter().position(|&b| b == b'>').ok_or_else(|| VtpError("unterminated <AppendedData> tag".into()))?;
+        let tag_text =
+            std::str::from_utf8(&after[..=gt]).map_err(|_| VtpError("malformed <AppendedData> tag".into()))?;
         let (tag, _) = parse_tag(tag_text)?;
         match tag.attr("encoding") {
             Some("raw") => {}
@@ -882,12 +866,9 @@ pub fn decode_vtk_xml(bytes: &[u8]) -> Result<VtkXml, VtpError> {
             let name = t.attr("Name").unwrap_or("").to_string();
             let components: usize = match t.attr("NumberOfComponents") {
                 None => 1,
-                Some(v) => v
-                    .trim()
-                    .parse()
-                    .ok()
-                    .filter(|&c| c >= 1)
-                    .ok_or_else(|| VtpError(format!("array `{name}`: NumberOfComponents=\"{v}\" is not a count ≥ 1")))?,
+                Some(v) => v.trim().parse().ok().filter(|&c| c >= 1).ok_or_else(|| {
+                    VtpError(format!("array `{name}`: NumberOfComponents=\"{v}\" is not a count ≥ 1"))
+                })?,
             };
             let tuples = tuples_of(&section, &name, t, n_points.unwrap_or(0), &counts)?;
             let vtk_type = t.attr("type").unwrap_or("").to_string();
@@ -1068,15 +1049,17 @@ fn convert(raw: &[u8], t: &str) -> Result<Values, VtpError> {
     }
     macro_rules! ints {
         ($ty:ty) => {
-            Values::I64(raw.chunks_exact(size).map(|c| <$ty>::from_le_bytes(c.try_into().unwrap_or_default()) as i64).collect())
+            Values::I64(
+                raw.chunks_exact(size).map(|c| <$ty>::from_le_bytes(c.try_into().unwrap_or_default()) as i64).collect(),
+            )
         };
     }
     Ok(match t {
-        "Float64" => Values::F64(raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or_default())).collect()),
+        "Float64" => {
+            Values::F64(raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or_default())).collect())
+        }
         "Float32" => Values::F64(
-            raw.chunks_exact(4)
-                .map(|c| f32::from_le_bytes(c.try_into().unwrap_or_default()) as f64)
-                .collect(),
+            raw.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap_or_default()) as f64).collect(),
         ),
         "Int8" => ints!(i8),
         "UInt8" => ints!(u8),
@@ -1334,7 +1317,8 @@ mod tests {
         for c in q {
             assert!((c[0] + c[1] - 1.0).abs() < 1e-12, "corner {c:?} off the plane");
         }
-        let d = |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+        let d =
+            |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
         let (s1, s2) = (d(q[0], q[1]), d(q[1], q[2]));
         let (mut a, mut b) = (s1.min(s2), s1.max(s2));
         if a > b {
