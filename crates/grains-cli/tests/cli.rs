@@ -180,3 +180,33 @@ fn help_scene_lists_every_key_with_units() {
         assert!(text.contains(key), "{key} missing from `grains help scene`");
     }
 }
+
+#[test]
+fn physics_failures_stop_with_the_step_the_particle_and_the_cause() {
+    let d = temp("physics");
+    // A soft sphere thrown at the floor at 50 m/s goes through it: exploding overlap.
+    let through = GOOD
+        .replace("normal_stiffness = 1e4", "normal_stiffness = 10.0")
+        .replace("time_step = 1e-5", "time_step = 1e-4")
+        .replace("steps = 10", "steps = 1000")
+        .replace("position = [0.0, 0.01, 0.0]", "position = [0.0, 0.02, 0.0]\nvelocity = [0.0, -50.0, 0.0]")
+        .replace("[[particle]]", "[[wall]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\n\n[[particle]]");
+    std::fs::write(d.join("through.toml"), through).unwrap();
+    let out = grains(&["run", "through.toml"], &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    // y = 0.02 − 0.005 s after s steps: overlap 0.005 m (the 50 % limit, not beyond) at step 3, 0.01 m at step 4.
+    assert!(err.contains("at step 4") && err.contains("particle 0") && err.contains("exploding overlap"), "{err}");
+    assert!(std::fs::read_to_string(d.join("through/run.log")).unwrap().contains("stopped: physics failure"));
+    // Leaving the domain box: particle lost.
+    let lost =
+        GOOD.replace("steps = 10", "steps = 20000\ndomain_min = [-1.0, -0.1, -1.0]\ndomain_max = [1.0, 1.0, 1.0]");
+    std::fs::write(d.join("lost.toml"), lost).unwrap();
+    let out = grains(&["run", "lost.toml"], &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    // Free fall from y = 0.01 to y < −0.1: t = √(2·0.11/9.81) = 0.14975 s, step 14975 (± 3 for the scheme).
+    let step: u64 =
+        err.split("at step ").nth(1).and_then(|s| s.split(' ').next()).and_then(|s| s.parse().ok()).unwrap();
+    assert!((14972..=14978).contains(&step) && err.contains("particle lost"), "{err}");
+}

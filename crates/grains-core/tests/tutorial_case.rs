@@ -120,3 +120,14 @@ fn the_tutorials_own_sliding_rule_also_reproduces_the_analytic_result() {
     let (_, stop, _) = onset_and_stop(&tr);
     assert!((stop - 0.2548).abs() / 0.2548 < 0.01, "stop {stop}");
 }
+
+#[test]
+fn velocity_verlet_gives_the_same_rolling_and_stop() {
+    let text = Scene::tutorial().source_text.replace("[simulation]", "[simulation]\nintegrator = \"velocity_verlet\"");
+    let tr = trace(&common::scene(&text));
+    let (onset, stop, _) = onset_and_stop(&tr);
+    assert!((onset - 0.0927).abs() / 0.0927 < 0.05, "onset {onset}");
+    assert!((stop - 0.2548).abs() / 0.2548 < 0.01, "stop {stop}");
+    let x_end = *tr.x.last().unwrap();
+    assert!((x_end - 0.05213).abs() / 0.05213 < 0.002, "distance {x_end}");
+}
