@@ -1,0 +1,395 @@
+use super::*;
+
+/// A GLB read back by the layout of the glTF 2.0 specification, section 4.4 (independent of the
+/// writer): the JSON and the BIN chunk.
+struct Parsed {
+    json: Value,
+    bin: Vec<u8>,
+}
+
+fn u32_at(b: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes(b[at..at + 4].try_into().unwrap())
+}
+
+fn parse_glb(b: &[u8]) -> Parsed {
+    assert_eq!(&b[0..4], b"glTF", "magic");
+    assert_eq!(u32_at(b, 4), 2, "version");
+    assert_eq!(u32_at(b, 8) as usize, b.len(), "header length = file length");
+    let jlen = u32_at(b, 12) as usize;
+    assert_eq!(&b[16..20], b"JSON");
+    assert_eq!(jlen % 4, 0, "JSON chunk padded to 4 bytes");
+    let json: Value = serde_json::from_slice(&b[20..20 + jlen]).expect("JSON chunk is valid JSON");
+    let at = 20 + jlen;
+    let blen = u32_at(b, at) as usize;
+    assert_eq!(&b[at + 4..at + 8], b"BIN\0");
+    assert_eq!(blen % 4, 0, "BIN chunk padded to 4 bytes");
+    assert_eq!(at + 8 + blen, b.len(), "BIN chunk ends the file");
+    let bin = b[at + 8..at + 8 + blen].to_vec();
+    let buf_len = json["buffers"][0]["byteLength"].as_u64().unwrap() as usize;
+    assert!(buf_len <= blen && blen - buf_len <= 3, "buffer byteLength {buf_len} vs chunk {blen}");
+    Parsed { json, bin }
+}
+
+impl Parsed {
+    fn ncomp(t: &str) -> usize {
+        match t {
+            "SCALAR" => 1,
+            "VEC2" => 2,
+            "VEC3" => 3,
+            "VEC4" => 4,
+            _ => panic!("type {t}"),
+        }
+    }
+
+    /// The float values of accessor `a`, checking that it lies inside its buffer view.
+    fn floats(&self, a: usize) -> Vec<f32> {
+        let acc = &self.json["accessors"][a];
+        assert_eq!(acc["componentType"], 5126);
+        let view = &self.json["bufferViews"][acc["bufferView"].as_u64().unwrap() as usize];
+        let off = view["byteOffset"].as_u64().unwrap_or(0) as usize + acc["byteOffset"].as_u64().unwrap_or(0) as usize;
+        let n = acc["count"].as_u64().unwrap() as usize * Self::ncomp(acc["type"].as_str().unwrap());
+        assert!(n * 4 <= view["byteLength"].as_u64().unwrap() as usize, "accessor {a} overruns its view");
+        assert_eq!(off % 4, 0, "accessor {a} aligned");
+        (0..n).map(|k| f32::from_le_bytes(self.bin[off + 4 * k..off + 4 * k + 4].try_into().unwrap())).collect()
+    }
+}
+
+/// A small synthetic run: particle i at (0.1 i + 0.5 t, 0.01 + 0.001 i, −0.02 i), rotating about z
+/// at angle 10 t (rad), radius 0.01 (1 + i) m; frames at t = 0, 0.01, …
+fn synthetic_frames(n: usize, nf: usize) -> Vec<Frame> {
+    (0..nf)
+        .map(|k| {
+            let t = k as f64 * 0.01;
+            let half = 0.5 * 10.0 * t;
+            // Alternate the sign of the stored quaternion: the exporter must undo that.
+            let s = if k % 2 == 0 { 1.0 } else { -1.0 };
+            Frame {
+                step: k as u64 * 100,
+                time: t,
+                id: (0..n as u64).collect(),
+                radius: (0..n).map(|i| 0.01 * (1 + i) as f64).collect(),
+                position: (0..n)
+                    .map(|i| [0.1 * i as f64 + 0.5 * t, 0.01 + 0.001 * i as f64, -0.02 * i as f64])
+                    .collect(),
+                velocity: vec![[0.5, 0.0, 0.0]; n],
+                angular_velocity: vec![[0.0, 0.0, 10.0]; n],
+                orientation: vec![[s * half.cos(), 0.0, 0.0, s * half.sin()]; n],
+                force: vec![[0.0; 3]; n],
+                n_contacts: vec![1; n],
+                material: (0..n as u32).map(|i| i % 2).collect(),
+            }
+        })
+        .collect()
+}
+
+fn track_of(frames: &[Frame]) -> Track {
+    let mut t = Track::new(&frames[0], frames.len()).unwrap();
+    for f in &frames[1..] {
+        t.push(f).unwrap();
+    }
+    t
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("grains-gltf-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn glb_reads_back_as_the_spec_lays_it_out() {
+    let frames = synthetic_frames(3, 21);
+    let track = track_of(&frames);
+    let floor = WallShape::Plane { point: [0.0; 3], normal: [0.0, 1.0, 0.0] };
+    let opts = SceneOptions { speed: 0.5, walls: vec![floor], ..SceneOptions::default() };
+    let dir = temp("readback");
+    let path = dir.join("scene.glb");
+    let summary = write_scene(&track, &opts, &path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(summary.bytes as usize, bytes.len());
+    let g = parse_glb(&bytes);
+    let j = &g.json;
+    assert_eq!(j["asset"]["version"], "2.0");
+    assert!(j["extensionsUsed"].as_array().unwrap().contains(&json!("KHR_lights_punctual")));
+
+    // Every buffer view inside the buffer.
+    let buf_len = j["buffers"][0]["byteLength"].as_u64().unwrap();
+    for v in j["bufferViews"].as_array().unwrap() {
+        assert!(v["byteOffset"].as_u64().unwrap() + v["byteLength"].as_u64().unwrap() <= buf_len);
+        assert!(v.get("byteStride").is_none());
+    }
+    // Every POSITION accessor has min and max (spec 3.7.2.1), and they bound its data.
+    for m in j["meshes"].as_array().unwrap() {
+        let a = m["primitives"][0]["attributes"]["POSITION"].as_u64().unwrap() as usize;
+        let acc = &j["accessors"][a];
+        let (lo, hi) = (acc["min"].as_array().expect("POSITION min"), acc["max"].as_array().expect("POSITION max"));
+        let data = g.floats(a);
+        for (k, v) in data.iter().enumerate() {
+            assert!(*v as f64 >= lo[k % 3].as_f64().unwrap() && *v as f64 <= hi[k % 3].as_f64().unwrap());
+        }
+    }
+    // The particles share one sphere mesh per material (materials 0 and 1 here): 2 sphere meshes.
+    let nodes = j["nodes"].as_array().unwrap();
+    let pmesh: Vec<u64> = nodes[..3].iter().map(|n| n["mesh"].as_u64().unwrap()).collect();
+    assert_eq!(pmesh[0], pmesh[2]);
+    assert_ne!(pmesh[0], pmesh[1]);
+    // Unit sphere: POSITION min/max are −1 and 1 on every axis (the mesh has points on each axis).
+    let sphere_pos =
+        &j["accessors"][j["meshes"][0]["primitives"][0]["attributes"]["POSITION"].as_u64().unwrap() as usize];
+    assert_eq!(sphere_pos["min"], json!([-1.0, -1.0, -1.0]));
+    assert_eq!(sphere_pos["max"], json!([1.0, 1.0, 1.0]));
+
+    // Animation: 2 channels a particle, LINEAR, keys at every frame, times = t / speed.
+    let anim = &j["animations"][0];
+    let channels = anim["channels"].as_array().unwrap();
+    assert_eq!(channels.len(), 6);
+    for (ci, ch) in channels.iter().enumerate() {
+        let s = &anim["samplers"][ch["sampler"].as_u64().unwrap() as usize];
+        assert_eq!(s["interpolation"], "LINEAR");
+        let input = &j["accessors"][s["input"].as_u64().unwrap() as usize];
+        assert_eq!(input["count"], 21, "channel {ci} input count = frames");
+        assert_eq!(j["accessors"][s["output"].as_u64().unwrap() as usize]["count"], 21, "output count = frames");
+        // Input accessors need min and max (spec 3.11): the first and last key times, 0 and 0.2 s / 0.5.
+        assert_eq!(input["min"][0].as_f64().unwrap(), 0.0);
+        assert_eq!(input["max"][0].as_f64().unwrap(), (0.2f64 / 0.5) as f32 as f64);
+    }
+    let times = g.floats(anim["samplers"][0]["input"].as_u64().unwrap() as usize);
+    for (k, t) in times.iter().enumerate() {
+        assert_eq!(*t, (k as f64 * 0.01 / 0.5) as f32);
+    }
+
+    for (i, node) in nodes[..3].iter().enumerate() {
+        assert_eq!(node["name"], format!("particle_{i}"));
+        let r = 0.01 * (1 + i) as f64;
+        assert_eq!(node["scale"], json!([r, r, r]));
+        let ch_t = channels.iter().find(|c| c["target"]["node"] == i && c["target"]["path"] == "translation").unwrap();
+        let ch_r = channels.iter().find(|c| c["target"]["node"] == i && c["target"]["path"] == "rotation").unwrap();
+        let out =
+            |c: &Value| anim["samplers"][c["sampler"].as_u64().unwrap() as usize]["output"].as_u64().unwrap() as usize;
+        let tr = g.floats(out(ch_t));
+        let last = frames[20].position[i];
+        // The last key is the last frame's position, exactly in single precision.
+        assert_eq!(&tr[60..63], &last.map(|c| c as f32)[..]);
+        // The first key is also the node's rest translation.
+        assert_eq!(node["translation"], json!(frames[0].position[i].map(|c| c as f32)));
+        // Rotation about z by 10 t rad: glTF [x, y, z, w] = [0, 0, sin 5t, cos 5t], signs continuous
+        // although the frames alternate q and −q.
+        let ro = g.floats(out(ch_r));
+        for k in 0..21 {
+            let h = 5.0 * k as f64 * 0.01;
+            let q = &ro[4 * k..4 * k + 4];
+            assert!(q[0].abs() < 1e-7 && q[1].abs() < 1e-7, "key {k}: {q:?}");
+            assert!((q[2] as f64 - h.sin()).abs() < 1e-6 && (q[3] as f64 - h.cos()).abs() < 1e-6, "key {k}: {q:?}");
+        }
+    }
+
+    // Camera and sun nodes, and the light they name.
+    let cam = nodes.iter().find(|n| n.get("camera").is_some()).expect("camera node");
+    assert_eq!(cam["rotation"], json!([0.0, 0.0, 0.0, 1.0]), "camera looks along −z");
+    let sun = nodes.iter().find(|n| n.get("extensions").is_some()).expect("sun node");
+    assert_eq!(sun["extensions"]["KHR_lights_punctual"]["light"], 0);
+    assert_eq!(j["extensions"]["KHR_lights_punctual"]["lights"][0]["type"], "directional");
+    // The scene lists every node once.
+    assert_eq!(j["scenes"][0]["nodes"].as_array().unwrap().len(), nodes.len());
+
+    // The embedded texture is the PNG checker.
+    let img = &j["images"][0];
+    assert_eq!(img["mimeType"], "image/png");
+    let v = &j["bufferViews"][img["bufferView"].as_u64().unwrap() as usize];
+    let off = v["byteOffset"].as_u64().unwrap() as usize;
+    let png = &g.bin[off..off + v["byteLength"].as_u64().unwrap() as usize];
+    let tex = image::load_from_memory(png).unwrap().to_rgb8();
+    assert_eq!(tex.dimensions(), TEXTURE_SIZE);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn sphere_is_closed_unit_and_faces_outwards() {
+    let (s, r) = (12u32, 6u32);
+    let (pos, uv, idx) = uv_sphere(s, r);
+    assert_eq!(pos.len(), ((s + 1) * (r + 1)) as usize);
+    assert_eq!(uv.len(), pos.len());
+    // Two triangles a quad, less one in each of the two rings at the poles.
+    assert_eq!(idx.len(), 3 * (2 * s * r - 2 * s) as usize);
+    for p in &pos {
+        let n = (p[0] as f64).hypot(p[1] as f64).hypot(p[2] as f64);
+        assert!((n - 1.0).abs() < 1e-6, "{p:?}");
+    }
+    let f = |p: [f32; 3]| p.map(|c| c as f64);
+    let mut area = 0.0;
+    for t in idx.chunks(3) {
+        let (a, b, c) = (f(pos[t[0] as usize]), f(pos[t[1] as usize]), f(pos[t[2] as usize]));
+        let nrm = cross([b[0] - a[0], b[1] - a[1], b[2] - a[2]], [c[0] - a[0], c[1] - a[1], c[2] - a[2]]);
+        let centroid = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0, (a[2] + b[2] + c[2]) / 3.0];
+        // Counter-clockwise seen from outside (glTF front faces, spec 3.7.2.1): normal points out.
+        assert!(dot(nrm, centroid) > 0.0, "triangle {t:?} faces inwards or is degenerate");
+        area += 0.5 * dot(nrm, nrm).sqrt();
+    }
+    // A 12 × 6 polyhedron inscribed in the unit sphere: area below 4π and within 10 % of it.
+    let sphere = 4.0 * std::f64::consts::PI;
+    assert!(area < sphere && area > 0.9 * sphere, "area {area}");
+    // Texture coordinates: u runs 0..1 around (doubled seam), v 0 at +y to 1 at −y.
+    assert_eq!(uv[0], [0.0, 0.0]);
+    assert_eq!(uv[s as usize], [1.0, 0.0]);
+    assert_eq!(*uv.last().unwrap(), [1.0, 1.0]);
+    assert_eq!(pos[0], [0.0, 1.0, 0.0]);
+}
+
+/// Rotate `v` by the unit quaternion `q = [x, y, z, w]` (v' = q v q*).
+fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    let u = [q[0], q[1], q[2]];
+    let w = q[3];
+    let t = cross(u, v).map(|c| 2.0 * c);
+    let ut = cross(u, t);
+    [v[0] + w * t[0] + ut[0], v[1] + w * t[1] + ut[1], v[2] + w * t[2] + ut[2]]
+}
+
+#[test]
+fn look_rotation_points_minus_z_along_forward() {
+    for (fwd, up) in [
+        ([0.0, 0.0, -1.0], [0.0, 1.0, 0.0]),
+        ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        ([0.35, -1.0, -0.6], [0.0, 1.0, 0.0]),
+        ([0.0, -1.0, 0.0], [0.0, 1.0, 0.0]),
+        ([0.0, 0.0, 1.0], [0.0, 1.0, 0.0]),
+    ] {
+        let q = look_rotation(fwd, up);
+        let got = rotate(q, [0.0, 0.0, -1.0]);
+        let want = norm3(fwd);
+        for a in 0..3 {
+            assert!((got[a] - want[a]).abs() < 1e-12, "{fwd:?}: {got:?}");
+        }
+        // Local +y stays in the plane of forward and up, on up's side (unless they are parallel).
+        let y = rotate(q, [0.0, 1.0, 0.0]);
+        assert!(dot(y, want).abs() < 1e-12);
+        if dot(cross(want, up), cross(want, up)) > 1e-12 {
+            assert!(dot(y, up) > 0.0);
+        }
+    }
+    // The tutorial's scene camera (eye (0.026, 0.01, 0.12), looking at (0.026, 0.01, 0)) needs no rotation.
+    let cam = Camera { position: [0.026, 0.01, 0.12], look_at: [0.026, 0.01, 0.0], up: [0.0, 1.0, 0.0], fov_deg: 40.0 };
+    let pose = scene_camera(&cam, [0.0; 3], [0.05, 0.02, 0.01]);
+    for (a, b) in pose.rotation.iter().zip([0.0, 0.0, 0.0, 1.0]) {
+        assert!((a - b).abs() < 1e-12);
+    }
+    assert!((pose.yfov - 40f64.to_radians()).abs() < 1e-15);
+}
+
+#[test]
+fn framing_camera_fits_the_tutorial_run() {
+    // The tutorial's sphere (r = 0.01 m) rolls from x = 0 to 0.0521 m on y = 0.01 m:
+    // box x −0.01..0.0621, y 0..0.02, z −0.01..0.01. At 16:9 the width decides:
+    // half height = 1.15 × 0.03605 / (16/9) = 0.0233195 m; distance = that / tan 20° = 0.0640697 m.
+    let pose = framing_camera([-0.01, 0.0, -0.01], [0.0621, 0.02, 0.01], 16.0 / 9.0);
+    assert!((pose.position[0] - 0.02605).abs() < 1e-12 && (pose.position[1] - 0.01).abs() < 1e-12);
+    let want_z = 0.01 + 1.15 * 0.03605 / (16.0 / 9.0) / (20f64.to_radians()).tan();
+    assert!((pose.position[2] - want_z).abs() < 1e-9, "{} vs {want_z}", pose.position[2]);
+    // The box's right edge on its front face is inside the horizontal half-angle.
+    let half_w = (pose.yfov / 2.0).tan() * 16.0 / 9.0;
+    let edge = (0.0621 - pose.position[0]) / (pose.position[2] - 0.01);
+    assert!(edge < half_w && edge > 0.8 * half_w, "{edge} vs {half_w}");
+    assert!(pose.znear < pose.position[2] - 0.01 && pose.zfar > pose.position[2] + 0.01);
+}
+
+#[test]
+fn wall_quad_lies_on_the_plane_and_faces_the_particles() {
+    let (p, n) = ([0.0, -0.5, 0.0], [0.0, 2.0, 0.0]);
+    let (lo, hi) = ([0.0, 0.0, 0.0], [1.0, 1.0, 1.0]);
+    let q = wall_quad(p, n, lo, hi);
+    let diag = 3f64.sqrt();
+    for c in &q {
+        assert!((c[1] + 0.5).abs() < 1e-12, "corner {c:?} off the plane y = −0.5");
+    }
+    // Side 1.5 × diagonal, centred under the box centre (0.5, ·, 0.5).
+    let side = ((q[1][0] - q[0][0]).powi(2) + (q[1][2] - q[0][2]).powi(2)).sqrt();
+    assert!((side - 1.5 * diag).abs() < 1e-12);
+    let cx = q.iter().map(|c| c[0]).sum::<f64>() / 4.0;
+    let cz = q.iter().map(|c| c[2]).sum::<f64>() / 4.0;
+    assert!((cx - 0.5).abs() < 1e-12 && (cz - 0.5).abs() < 1e-12);
+    // Counter-clockwise seen from the side the normal points to (front face towards the particles).
+    let e1 = [q[1][0] - q[0][0], q[1][1] - q[0][1], q[1][2] - q[0][2]];
+    let e2 = [q[2][0] - q[0][0], q[2][1] - q[0][1], q[2][2] - q[0][2]];
+    assert!(dot(cross(e1, e2), n) > 0.0);
+}
+
+#[test]
+fn missing_particles_hold_their_last_pose() {
+    let mut frames = synthetic_frames(3, 4);
+    // Frame 2 lacks particle 1 and lists the others in another order.
+    let f = &mut frames[2];
+    f.id = vec![2, 0];
+    f.position = vec![[9.0, 9.0, 9.0], [7.0, 7.0, 7.0]];
+    f.orientation = vec![[1.0, 0.0, 0.0, 0.0]; 2];
+    f.radius.truncate(2);
+    let t = track_of(&frames);
+    assert_eq!(t.missing, 1);
+    let nf = 4;
+    let at = |i: usize, k: usize| &t.translation[(i * nf + k) * 3..(i * nf + k) * 3 + 3];
+    assert_eq!(at(0, 2), &[7.0f32, 7.0, 7.0]);
+    assert_eq!(at(2, 2), &[9.0f32, 9.0, 9.0]);
+    assert_eq!(at(1, 2), at(1, 1));
+    assert_eq!(at(1, 3), &frames[3].position[1].map(|c| c as f32)[..]);
+}
+
+#[test]
+fn frames_kept_with_every() {
+    assert_eq!(kept_frames(301, 100), vec![0, 100, 200, 300]);
+    assert_eq!(kept_frames(10, 4), vec![0, 4, 8, 9]);
+    assert_eq!(kept_frames(1, 3), vec![0]);
+    assert_eq!(kept_frames(0, 3), Vec::<usize>::new());
+}
+
+#[test]
+fn bad_times_and_speed_are_errors() {
+    let mut frames = synthetic_frames(1, 3);
+    frames[2].time = frames[1].time;
+    let t = track_of(&frames);
+    let dir = temp("badtimes");
+    let e = write_scene(&t, &SceneOptions::default(), &dir.join("s.glb")).unwrap_err().to_string();
+    assert!(e.contains("frames 1 and 2"), "{e}");
+    assert!(!dir.join("s.glb").exists(), "no file on error");
+    let t = track_of(&synthetic_frames(1, 3));
+    let e = write_scene(&t, &SceneOptions { speed: 0.0, ..SceneOptions::default() }, &dir.join("s.glb")).unwrap_err();
+    assert!(e.to_string().contains("--speed"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn checker_texture_squares() {
+    let tex = image::load_from_memory(&checker_png().unwrap()).unwrap().to_rgb8();
+    // 512 / 8 = 64 px squares across, 256 / 4 = 64 px down.
+    assert_eq!(tex.get_pixel(0, 0).0, CHECKER_COLOURS[0]);
+    assert_eq!(tex.get_pixel(63, 63).0, CHECKER_COLOURS[0]);
+    assert_eq!(tex.get_pixel(64, 0).0, CHECKER_COLOURS[1]);
+    assert_eq!(tex.get_pixel(0, 64).0, CHECKER_COLOURS[1]);
+    assert_eq!(tex.get_pixel(64, 64).0, CHECKER_COLOURS[0]);
+}
+
+#[test]
+fn open_py_is_filled_in_and_parses() {
+    assert_eq!(blender_engine("workbench"), Some("BLENDER_WORKBENCH"));
+    assert_eq!(blender_engine("BLENDER_EEVEE"), Some("BLENDER_EEVEE"));
+    assert_eq!(blender_engine("cycles"), Some("CYCLES"));
+    assert_eq!(blender_engine("povray"), None);
+    let py = open_py(50, 320, 180, "BLENDER_WORKBENCH", 0.25, Path::new("/tmp/run"));
+    assert!(!py.contains('@'), "placeholder left in open.py");
+    assert!(
+        py.contains("FPS = 50\n")
+            && py.contains("WIDTH, HEIGHT = 320, 180\n")
+            && py.contains("ENGINE = \"BLENDER_WORKBENCH\"")
+    );
+    assert!(py.contains("numpy.bool = bool"));
+    // Python's own parser, where there is one: the script must at least be valid Python.
+    let dir = temp("openpy");
+    let f = dir.join("open.py");
+    std::fs::write(&f, &py).unwrap();
+    if let Ok(out) = std::process::Command::new("python3")
+        .arg("-c")
+        .arg("import ast,sys; ast.parse(open(sys.argv[1]).read())")
+        .arg(&f)
+        .output()
+    {
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
