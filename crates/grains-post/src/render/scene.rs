@@ -1,0 +1,340 @@
+//! What is drawn: the spheres of one frame (in a BVH), the walls (or a ground plane), the sun.
+//!
+//! [`Setup`] holds what stays fixed over a whole render (bounds over all rendered frames, the wall
+//! region, colours); [`RenderScene::build`] turns one [`Frame`] into camera-relative single
+//! precision geometry for the tracer.
+
+use super::bvh::{Ball, Bvh};
+use super::camera::PinholeCamera;
+use super::colormap::{cool_warm, normalise};
+use super::math::{d3, Quat, V3};
+use super::texture::{rgb8, Texture};
+use grains_core::{Frame, WallShape};
+use std::sync::Arc;
+
+/// How spheres are coloured.
+#[derive(Debug, Clone)]
+pub enum Paint {
+    /// A texture in the body frame (the default beach ball, or an image).
+    Texture(Arc<Texture>),
+    /// Speed |v| through the Cool-to-Warm map, `lo..hi` in m/s.
+    Speed { lo: f64, hi: f64 },
+}
+
+/// Bounds of the particles over the frames to be rendered.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bounds {
+    /// Lowest corner of all spheres (centre − radius), m.
+    pub lo: [f64; 3],
+    /// Highest corner of all spheres (centre + radius), m.
+    pub hi: [f64; 3],
+    /// Largest radius, m.
+    pub max_radius: f64,
+    /// Lowest point of any sphere along the up direction (min of c·up − r), m.
+    pub min_height: f64,
+    /// Smallest and largest speed, m/s.
+    pub speed: (f64, f64),
+    /// Particles skipped for non-finite position or radius.
+    pub skipped: usize,
+}
+
+impl Bounds {
+    /// Empty bounds (no sphere yet).
+    pub fn empty() -> Bounds {
+        Bounds {
+            lo: [f64::INFINITY; 3],
+            hi: [f64::NEG_INFINITY; 3],
+            max_radius: 0.0,
+            min_height: f64::INFINITY,
+            speed: (f64::INFINITY, f64::NEG_INFINITY),
+            skipped: 0,
+        }
+    }
+
+    /// True when no sphere was added.
+    pub fn is_empty(&self) -> bool {
+        // Also true for NaN bounds, which cannot arise from finite spheres.
+        self.lo[0].partial_cmp(&self.hi[0]).is_none_or(|o| o == std::cmp::Ordering::Greater)
+    }
+
+    /// Add the spheres of `frame`; `up` is the unit up direction.
+    pub fn add_frame(&mut self, frame: &Frame, up: [f64; 3]) {
+        for i in 0..frame.len() {
+            let p = frame.position[i];
+            let r = frame.radius.get(i).copied().unwrap_or(0.0);
+            if !(p.iter().all(|v| v.is_finite()) && r.is_finite() && r > 0.0) {
+                self.skipped += 1;
+                continue;
+            }
+            for ((lo, hi), c) in self.lo.iter_mut().zip(self.hi.iter_mut()).zip(p) {
+                *lo = lo.min(c - r);
+                *hi = hi.max(c + r);
+            }
+            self.max_radius = self.max_radius.max(r);
+            self.min_height = self.min_height.min(d3::dot(p, up) - r);
+            if let Some(v) = frame.velocity.get(i) {
+                let s = d3::norm(*v);
+                if s.is_finite() {
+                    self.speed.0 = self.speed.0.min(s);
+                    self.speed.1 = self.speed.1.max(s);
+                }
+            }
+        }
+    }
+
+    /// Merge two bounds.
+    pub fn merge(mut self, o: &Bounds) -> Bounds {
+        for k in 0..3 {
+            self.lo[k] = self.lo[k].min(o.lo[k]);
+            self.hi[k] = self.hi[k].max(o.hi[k]);
+        }
+        self.max_radius = self.max_radius.max(o.max_radius);
+        self.min_height = self.min_height.min(o.min_height);
+        self.speed = (self.speed.0.min(o.speed.0), self.speed.1.max(o.speed.1));
+        self.skipped += o.skipped;
+        self
+    }
+}
+
+/// A wall to draw: an infinite plane clipped to a box around the particles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallDraw {
+    /// A point of the plane, m.
+    pub point: [f64; 3],
+    /// Unit normal, towards the particles.
+    pub normal: [f64; 3],
+}
+
+/// What stays fixed over all frames of one render.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// Unit up direction (against gravity), world.
+    pub up: [f64; 3],
+    /// Walls to draw (the scene's planes, or one ground plane under the particles).
+    pub walls: Vec<WallDraw>,
+    /// Walls are drawn only inside this box (m), ignoring the axis nearest each wall's normal.
+    pub region: ([f64; 3], [f64; 3]),
+    /// Edge of a floor checker tile, m.
+    pub tile: f64,
+    /// Sphere colouring.
+    pub paint: Paint,
+}
+
+/// The nearest of 1, 2, 5 × 10^k to `x` (> 0).
+pub fn nice_length(x: f64) -> f64 {
+    if !(x > 0.0 && x.is_finite()) {
+        return 1.0;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    let m = x / p;
+    let k = if m < 1.5 {
+        1.0
+    } else if m < 3.5 {
+        2.0
+    } else if m < 7.5 {
+        5.0
+    } else {
+        10.0
+    };
+    k * p
+}
+
+impl Setup {
+    /// Fix the look of a render from the particle bounds over all its frames, the scene's walls,
+    /// gravity (m/s²; up is against it, +y when it is zero) and the camera position (m).
+    pub fn new(bounds: &Bounds, walls: &[WallShape], gravity: [f64; 3], paint: Paint, camera: [f64; 3]) -> Setup {
+        let up = d3::unit([-gravity[0], -gravity[1], -gravity[2]]).unwrap_or([0.0, 1.0, 0.0]);
+        let (lo, hi, rmax) =
+            if bounds.is_empty() { ([-0.5; 3], [0.5; 3], 0.1) } else { (bounds.lo, bounds.hi, bounds.max_radius) };
+        let ext = d3::sub(hi, lo);
+        let max_ext = ext[0].max(ext[1]).max(ext[2]).max(2.0 * rmax);
+        // Walls reach as far from the particles as the camera is (so a floor runs out under the
+        // camera and fills the bottom of the picture) or one particle-cloud size, whichever is
+        // more, plus a few radii: enough to read as a floor and to catch the shadows, not an
+        // endless plane.
+        let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
+        let cam_dist = d3::norm(d3::sub(camera, centre));
+        let margin = max_ext.max(if cam_dist.is_finite() { cam_dist } else { 0.0 }) + 4.0 * rmax;
+        let region = (lo.map(|v| v - margin), hi.map(|v| v + margin));
+        let mut draw: Vec<WallDraw> = walls
+            .iter()
+            .filter_map(|w| match w {
+                WallShape::Plane { point, normal } => d3::unit(*normal).map(|n| WallDraw { point: *point, normal: n }),
+            })
+            .collect();
+        if draw.is_empty() {
+            let h = if bounds.is_empty() { d3::dot(lo, up) } else { bounds.min_height };
+            draw.push(WallDraw { point: up.map(|u| u * h), normal: up });
+        }
+        // Tiles of about an eighth of the particle cloud, never smaller than a particle radius.
+        Setup { up, walls: draw, region, tile: nice_length((max_ext / 8.0).max(rmax)), paint }
+    }
+}
+
+/// A plane as the tracer sees it (camera-relative).
+#[derive(Debug, Clone, Copy)]
+pub struct PlaneR {
+    /// A point of the plane, m (camera-relative).
+    pub p: V3,
+    /// Unit normal.
+    pub n: V3,
+    /// In-plane unit axes for the checker.
+    pub e1: V3,
+    pub e2: V3,
+    /// Checker phase offset: world coordinates of the camera along e1, e2, in tiles.
+    pub phase: (f32, f32),
+    /// 1 / tile edge, 1/m.
+    pub inv_tile: f32,
+    /// Clip box (camera-relative, m); the axis `skip` is not clipped.
+    pub lo: V3,
+    pub hi: V3,
+    pub skip: usize,
+    /// The two checker colours (linear RGB).
+    pub ca: V3,
+    pub cb: V3,
+}
+
+/// One frame, ready to trace.
+#[derive(Debug, Clone)]
+pub struct RenderScene {
+    /// Spheres (camera-relative) in a BVH.
+    pub bvh: Bvh,
+    /// World→body rotation of each sphere, in BVH leaf order.
+    pub to_body: Vec<Quat>,
+    /// Per-sphere colour (speed mode), in BVH leaf order; empty for textures.
+    pub colour: Vec<V3>,
+    /// Texture, when painting by texture.
+    pub texture: Option<Arc<Texture>>,
+    /// Walls that face the camera.
+    pub planes: Vec<PlaneR>,
+    /// Unit direction towards the sun.
+    pub sun: V3,
+    /// Unit up.
+    pub up: V3,
+    /// Time of the frame, s.
+    pub time: f64,
+    /// Seconds spent building the BVH.
+    pub bvh_seconds: f64,
+}
+
+impl RenderScene {
+    /// Build the frame's geometry relative to `camera`.
+    pub fn build(frame: &Frame, setup: &Setup, camera: &PinholeCamera) -> RenderScene {
+        let cam = camera.position;
+        let rel = |p: [f64; 3]| V3::from_f64(d3::sub(p, cam));
+        let n = frame.len();
+        let mut balls = Vec::with_capacity(n);
+        let mut keep = Vec::with_capacity(n);
+        for i in 0..n {
+            let p = frame.position[i];
+            let r = frame.radius.get(i).copied().unwrap_or(0.0);
+            if p.iter().all(|v| v.is_finite()) && r.is_finite() && r > 0.0 {
+                balls.push(Ball { c: rel(p), r: r as f32 });
+                keep.push(i);
+            }
+        }
+        let t0 = std::time::Instant::now();
+        let bvh = Bvh::build(&balls);
+        let bvh_seconds = t0.elapsed().as_secs_f64();
+        let src = |slot: usize| keep[bvh.index[slot] as usize];
+        let to_body = (0..bvh.len())
+            .map(|k| frame.orientation.get(src(k)).map(|q| Quat::from_wxyz(*q).conjugate()).unwrap_or(Quat::IDENTITY))
+            .collect();
+        let (colour, texture) = match &setup.paint {
+            Paint::Texture(t) => (Vec::new(), Some(t.clone())),
+            Paint::Speed { lo, hi } => (
+                (0..bvh.len())
+                    .map(|k| {
+                        let v = frame.velocity.get(src(k)).copied().unwrap_or([0.0; 3]);
+                        cool_warm(normalise(d3::norm(v), *lo, *hi))
+                    })
+                    .collect(),
+                None,
+            ),
+        };
+
+        let up = setup.up;
+        let planes = setup
+            .walls
+            .iter()
+            .filter(|w| d3::dot(w.normal, d3::sub(cam, w.point)) > 0.0)
+            .map(|w| {
+                let n = w.normal;
+                let skip = (0..3).max_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs())).unwrap_or(1);
+                // In-plane axes: any vector not along n, then the cross products.
+                let helper = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] };
+                let e1 = d3::unit(d3::cross(helper, n)).unwrap_or([1.0, 0.0, 0.0]);
+                let e2 = d3::cross(n, e1);
+                let inv_tile = 1.0 / setup.tile;
+                let is_floor = d3::dot(n, up) > 0.7;
+                let (ca, cb) = if is_floor {
+                    (rgb8(206, 204, 200), rgb8(170, 168, 166))
+                } else {
+                    (rgb8(196, 204, 214), rgb8(168, 178, 192))
+                };
+                PlaneR {
+                    p: rel(w.point),
+                    n: V3::from_f64(n),
+                    e1: V3::from_f64(e1),
+                    e2: V3::from_f64(e2),
+                    phase: ((d3::dot(cam, e1) * inv_tile) as f32, (d3::dot(cam, e2) * inv_tile) as f32),
+                    inv_tile: inv_tile as f32,
+                    lo: rel(setup.region.0),
+                    hi: rel(setup.region.1),
+                    skip,
+                    ca,
+                    cb,
+                }
+            })
+            .collect();
+
+        // The sun: high, a little behind the camera and to its left, so shadows fall down, away
+        // and to the right, and the lit side faces the viewer.
+        let back = [-camera.forward[0], -camera.forward[1], -camera.forward[2]];
+        let left = [-camera.right[0], -camera.right[1], -camera.right[2]];
+        let sun = d3::unit(d3::add_scaled(d3::add_scaled(up, back, 0.6), left, 0.45)).unwrap_or(up);
+        RenderScene {
+            bvh,
+            to_body,
+            colour,
+            texture,
+            planes,
+            sun: V3::from_f64(sun),
+            up: V3::from_f64(up),
+            time: frame.time,
+            bvh_seconds,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_lengths_are_1_2_5_decades() {
+        assert_eq!(nice_length(0.009), 0.01);
+        assert!((nice_length(0.27) - 0.2).abs() < 1e-12);
+        assert!((nice_length(4.0) - 5.0).abs() < 1e-12);
+        assert!((nice_length(80.0) - 100.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn ground_plane_goes_under_the_lowest_sphere_when_there_are_no_walls() {
+        let frame = Frame {
+            radius: vec![0.5, 1.0],
+            position: vec![[0.0, 3.0, 0.0], [5.0, 2.5, 1.0]],
+            velocity: vec![[0.0; 3], [3.0, 4.0, 0.0]],
+            ..Frame::default()
+        };
+        let mut b = Bounds::empty();
+        b.add_frame(&frame, [0.0, 1.0, 0.0]);
+        // Lowest point: 2.5 − 1.0 = 1.5 m; speeds 0 and 5 m/s.
+        assert!((b.min_height - 1.5).abs() < 1e-12);
+        assert_eq!(b.speed, (0.0, 5.0));
+        let s = Setup::new(&b, &[], [0.0, -9.81, 0.0], Paint::Speed { lo: 0.0, hi: 1.0 }, [0.0, 3.0, 10.0]);
+        assert_eq!(s.walls.len(), 1);
+        assert!((s.walls[0].point[1] - 1.5).abs() < 1e-12);
+        assert_eq!(s.walls[0].normal, [0.0, 1.0, 0.0]);
+    }
+}

@@ -1,0 +1,248 @@
+//! Whole-renderer tests: each compares the picture with what a pinhole camera predicts, worked out
+//! by hand here (not with the renderer's own projection code).
+
+use super::camera::PinholeCamera;
+use super::scene::{Bounds, Paint, Setup};
+use super::texture::{ImageTexture, Texture};
+use super::{parse_frames, render_frame};
+use grains_core::{Frame, WallShape};
+use std::sync::Arc;
+
+/// A frame of spheres at rest.
+fn frame(pos: &[[f64; 3]], radius: &[f64], orientation: &[[f64; 4]]) -> Frame {
+    let n = pos.len();
+    Frame {
+        id: (0..n as u64).collect(),
+        radius: radius.to_vec(),
+        position: pos.to_vec(),
+        velocity: vec![[0.0; 3]; n],
+        angular_velocity: vec![[0.0; 3]; n],
+        orientation: orientation.to_vec(),
+        force: vec![[0.0; 3]; n],
+        n_contacts: vec![0; n],
+        material: vec![0; n],
+        ..Frame::default()
+    }
+}
+
+fn setup_for(frames: &[&Frame], walls: &[WallShape], paint: Paint, cam: &PinholeCamera) -> Setup {
+    let mut b = Bounds::empty();
+    for f in frames {
+        b.add_frame(f, [0.0, 1.0, 0.0]);
+    }
+    Setup::new(&b, walls, [0.0, -9.81, 0.0], paint, cam.position)
+}
+
+/// Coverage-weighted centroid of the sphere pixels (pixel centres at i + 0.5) and total coverage.
+fn centroid(cov: &[f32], w: usize) -> (f64, f64, f64) {
+    let (mut sx, mut sy, mut s) = (0.0, 0.0, 0.0);
+    for (k, &c) in cov.iter().enumerate() {
+        let (i, j) = (k % w, k / w);
+        sx += c as f64 * (i as f64 + 0.5);
+        sy += c as f64 * (j as f64 + 0.5);
+        s += c as f64;
+    }
+    (sx / s, sy / s, s)
+}
+
+fn beach() -> Paint {
+    Paint::Texture(Arc::new(Texture::BeachBall))
+}
+
+#[test]
+fn sphere_appears_where_the_pinhole_camera_puts_it() {
+    // Camera at the origin looking down −z, 40° vertical fov, 320×240.
+    // By hand: focal length f = (240/2) / tan(20°) px; a point (x, y, z) with z < 0 lands at
+    // (160 + f·x/(−z), 120 − f·y/(−z)). For a sphere of angular radius 2° the centre of its
+    // (elliptical) image is within 0.05 px of that.
+    let (w, h) = (320u32, 240u32);
+    let cam = PinholeCamera::look_at([0.0; 3], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0], 40.0, w, h).unwrap();
+    let f = 120.0 / 20f64.to_radians().tan();
+    for &(x, y, z) in &[(0.3, -0.2, -2.0), (-0.55, 0.31, -2.5), (0.0, 0.0, -1.5), (0.07, 0.4, -3.0)] {
+        let fr = frame(&[[x, y, z]], &[0.08], &[[1.0, 0.0, 0.0, 0.0]]);
+        let setup = setup_for(&[&fr], &[], beach(), &cam);
+        let (img, _) = render_frame(&fr, &setup, &cam, 4, false);
+        let (cx, cy, area) = centroid(&img.coverage, w as usize);
+        let (ex, ey) = (160.0 + f * x / -z, 120.0 - f * y / -z);
+        eprintln!("(a) sphere at ({x}, {y}, {z}) m: centroid ({cx:.3}, {cy:.3}) px, by hand ({ex:.3}, {ey:.3}) px");
+        assert!(
+            (cx - ex).abs() < 1.0 && (cy - ey).abs() < 1.0,
+            "sphere at ({x},{y},{z}): centroid ({cx:.2},{cy:.2}), expected ({ex:.2},{ey:.2})"
+        );
+        // Its area: solid angle π (r/d)² (d the distance to the centre) times f² / cos³θ, the
+        // image-plane area per steradian at angle θ off the axis. Within 5 %.
+        let d = (x * x + y * y + z * z).sqrt();
+        let cos = -z / d;
+        let expect_area = std::f64::consts::PI * (0.08 / d).powi(2) * f * f / cos.powi(3);
+        assert!((area / expect_area - 1.0).abs() < 0.05, "area {area:.1} px², expected ≈ {expect_area:.1}");
+    }
+}
+
+#[test]
+fn rotating_a_sphere_about_the_view_axis_rotates_its_texture() {
+    // A blue texture with one red mark centred on u = 1/4 (the body +x direction) at
+    // 45°–72° from the +z pole. The camera looks down −z at the sphere, so with orientation φ
+    // about +z the mark's centroid must sit at angle φ (anticlockwise from image right),
+    // exactly, by symmetry of the mark about its meridian.
+    let (tw, th) = (128usize, 64usize);
+    let mut rgb = vec![0u8; tw * th * 3];
+    for j in 0..th {
+        for i in 0..tw {
+            let u = (i as f64 + 0.5) / tw as f64;
+            let v = 1.0 - (j as f64 + 0.5) / th as f64;
+            let mark = (0.2..0.3).contains(&u) && (0.6..0.75).contains(&v);
+            let p = &mut rgb[(j * tw + i) * 3..][..3];
+            p.copy_from_slice(if mark { &[255, 0, 0] } else { &[0, 0, 255] });
+        }
+    }
+    let tex = Paint::Texture(Arc::new(Texture::Image(ImageTexture::from_rgb8(tw, th, &rgb))));
+    let (w, h) = (200u32, 200u32);
+    let cam = PinholeCamera::look_at([0.0, 0.0, 3.0], [0.0; 3], [0.0, 1.0, 0.0], 30.0, w, h).unwrap();
+    for &phi_deg in &[0.0f64, 30.0, 100.0, -60.0, 200.0] {
+        let half = phi_deg.to_radians() / 2.0;
+        let fr = frame(&[[0.0; 3]], &[0.5], &[[half.cos(), 0.0, 0.0, half.sin()]]);
+        let setup = setup_for(&[&fr], &[], tex.clone(), &cam);
+        let (img, _) = render_frame(&fr, &setup, &cam, 4, false);
+        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+        for k in 0..(w * h) as usize {
+            let p = &img.rgb[3 * k..3 * k + 3];
+            if img.coverage[k] > 0.99 && p[0] > p[2] {
+                sx += (k % w as usize) as f64 + 0.5;
+                sy += (k / w as usize) as f64 + 0.5;
+                n += 1.0;
+            }
+        }
+        assert!(n > 50.0, "mark not visible at φ = {phi_deg}° ({n} px)");
+        // Image centre (100, 100) is the sphere's centre; y grows downwards.
+        let angle = (-(sy / n - 100.0)).atan2(sx / n - 100.0).to_degrees();
+        let diff = (angle - phi_deg + 540.0).rem_euclid(360.0) - 180.0;
+        eprintln!("(b) φ = {phi_deg}°: texture mark at {angle:.3}° ({n} px), error {diff:.3}°");
+        assert!(diff.abs() < 2.0, "φ = {phi_deg}°: mark at {angle:.2}°");
+    }
+}
+
+#[test]
+fn a_rolling_sphere_moves_by_the_distance_it_rolled() {
+    // A sphere r = 1 cm rolls d = 3 cm along +x on the floor (turning d/r about −z). Fixed camera
+    // 0.3 m in front (depth 0.3 m along −z), 20° fov, 640×360: by hand one metre at that depth is
+    // f / 0.3 pixels, f = 180 / tan 10°, so the image must shift by d·f/0.3 ≈ 102 px to the right
+    // and not at all vertically.
+    let (w, h) = (640u32, 360u32);
+    let (r, x0, d) = (0.01, 0.015, 0.03);
+    let cam = PinholeCamera::look_at([0.03, 0.01, 0.3], [0.03, 0.01, 0.0], [0.0, 1.0, 0.0], 20.0, w, h).unwrap();
+    let turn = -(d / r) / 2.0; // half-angle of the rotation about +z (negative: rolling towards +x)
+    let a = frame(&[[x0, r, 0.0]], &[r], &[[1.0, 0.0, 0.0, 0.0]]);
+    let b = frame(&[[x0 + d, r, 0.0]], &[r], &[[turn.cos(), 0.0, 0.0, turn.sin()]]);
+    let floor = [WallShape::Plane { point: [0.0; 3], normal: [0.0, 1.0, 0.0] }];
+    let setup = setup_for(&[&a, &b], &floor, beach(), &cam);
+    let (ia, _) = render_frame(&a, &setup, &cam, 4, true);
+    let (ib, _) = render_frame(&b, &setup, &cam, 4, true);
+    let (ax, ay, _) = centroid(&ia.coverage, w as usize);
+    let (bx, by, _) = centroid(&ib.coverage, w as usize);
+    let f = 180.0 / 10f64.to_radians().tan();
+    let expect = d * f / 0.3;
+    eprintln!("(c) shift {:.3} px (expected {expect:.3}), vertical {:.3} px", bx - ax, by - ay);
+    assert!(((bx - ax) - expect).abs() < 1.0, "shift {:.2} px, expected {expect:.2}", bx - ax);
+    assert!((by - ay).abs() < 1.0, "vertical shift {:.2} px", by - ay);
+}
+
+#[test]
+fn colour_by_velocity_paints_slow_blue_and_fast_red() {
+    // Cool to Warm: the low end is blue (59, 76, 192), the high end red (180, 4, 38).
+    let (w, h) = (320u32, 180u32);
+    let mut fr = frame(&[[-0.5, 0.0, 0.0], [0.5, 0.0, 0.0]], &[0.3, 0.3], &[[1.0, 0.0, 0.0, 0.0]; 2]);
+    fr.velocity = vec![[0.0, 0.0, 0.0], [0.0, -2.0, 0.0]];
+    let cam = PinholeCamera::look_at([0.0, 0.0, 4.0], [0.0; 3], [0.0, 1.0, 0.0], 30.0, w, h).unwrap();
+    let setup = setup_for(&[&fr], &[], Paint::Speed { lo: 0.0, hi: 2.0 }, &cam);
+    let (img, _) = render_frame(&fr, &setup, &cam, 1, false);
+    // By hand: f = 90 / tan 15°; the centres project to x = 160 ∓ f·0.5/4, y = 90.
+    let f = 90.0 / 15f64.to_radians().tan();
+    let px = |x: f64| {
+        let i = (160.0 + f * x / 4.0) as usize;
+        let k = 90 * w as usize + i;
+        [img.rgb[3 * k], img.rgb[3 * k + 1], img.rgb[3 * k + 2]]
+    };
+    let slow = px(-0.5);
+    let fast = px(0.5);
+    assert!(slow[2] > slow[0] + 60, "slow sphere {slow:?} should be blue");
+    assert!(fast[0] > fast[2] + 60, "fast sphere {fast:?} should be red");
+}
+
+#[test]
+fn frame_ranges_include_their_end() {
+    assert_eq!(parse_frames(None, 4).unwrap(), vec![0, 1, 2, 3]);
+    assert_eq!(parse_frames(Some("1:3"), 10).unwrap(), vec![1, 2, 3]);
+    assert_eq!(parse_frames(Some("0:9:4"), 10).unwrap(), vec![0, 4, 8]);
+    assert_eq!(parse_frames(Some("5"), 10).unwrap(), vec![5]);
+    assert_eq!(parse_frames(Some("7:"), 10).unwrap(), vec![7, 8, 9]);
+    assert_eq!(parse_frames(Some("::5"), 11).unwrap(), vec![0, 5, 10]);
+    assert_eq!(parse_frames(Some("8:500"), 10).unwrap(), vec![8, 9]);
+    assert!(parse_frames(Some("10:12"), 10).is_err());
+    assert!(parse_frames(Some("3:1"), 10).is_err());
+    assert!(parse_frames(Some("0:5:0"), 10).is_err());
+    assert!(parse_frames(Some("a:b"), 10).is_err());
+}
+
+#[test]
+fn run_writes_one_png_per_selected_frame_and_a_gif_of_them() {
+    use crate::frames::testdata::{temp_dir, write_run};
+    use clap::Parser;
+    use image::AnimationDecoder;
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: super::RenderArgs,
+    }
+    let d = temp_dir("render-run");
+    write_run(&d, 5, true);
+    let gif = d.join("m.gif");
+    let cli = Cli::parse_from([
+        "render".as_ref(),
+        d.as_os_str(),
+        "--size".as_ref(),
+        "64x36".as_ref(),
+        "--frames".as_ref(),
+        "1:3".as_ref(),
+        "--samples".as_ref(),
+        "1".as_ref(),
+        "--video".as_ref(),
+        gif.as_os_str(),
+    ]);
+    assert_eq!(cli.args.fps, 50.0, "default frame rate");
+    super::run(&cli.args).unwrap();
+    let out = d.join("render");
+    for k in 0..5 {
+        let p = out.join(format!("frame_{k:04}.png"));
+        assert_eq!(p.exists(), (1..=3).contains(&k), "{}", p.display());
+        if p.exists() {
+            let img = image::open(&p).unwrap();
+            assert_eq!((img.width(), img.height()), (64, 36));
+        }
+    }
+    // The GIF: 3 frames of 64×36, each shown 1/50 s = 20 ms.
+    let dec = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(std::fs::File::open(&gif).unwrap())).unwrap();
+    let frames = dec.into_frames().collect_frames().unwrap();
+    assert_eq!(frames.len(), 3);
+    for f in &frames {
+        assert_eq!(f.buffer().dimensions(), (64, 36));
+        let (num, den) = f.delay().numer_denom_ms();
+        assert_eq!(num as f64 / den as f64, 20.0);
+    }
+    // Nothing half-written is left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .chain(std::fs::read_dir(&d).unwrap())
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn speed_range_is_widened_when_all_speeds_are_equal() {
+    assert_eq!(super::speed_range((0.1, 0.5)), (0.1, 0.5));
+    assert_eq!(super::speed_range((0.323, 0.323)), (0.0, 0.323));
+    assert_eq!(super::speed_range((0.0, 0.0)), (0.0, 1.0));
+    assert_eq!(super::speed_range((f64::INFINITY, f64::NEG_INFINITY)), (0.0, 1.0));
+}
