@@ -11,7 +11,8 @@ fn main() {
     let num = |i: usize, d: usize| args.get(i).and_then(|s| s.parse().ok()).unwrap_or(d);
     let (nx, ny, nz, steps) = (num(0, 25), num(1, 25), num(2, 16), num(3, 1000) as u64);
     let a = 0.0021;
-    let (lx, ly, lz) = (nx as f64 * a, ny as f64 * a, nz as f64 * a * 1.5);
+    // Box and lattice as shared/peers/gen_lattice.py: centres at (i + ½) a, box n a (+ 2 mm in z).
+    let (lx, ly, lz) = (nx as f64 * a, ny as f64 * a, nz as f64 * a + 0.002);
     let text = format!(
         r#"[simulation]
 time_step = 1e-5
@@ -51,9 +52,9 @@ radius = 0.001
 random_velocity = 0.1
 seed = 12345
 "#,
-        (nx as f64 - 0.5) * a,
-        (ny as f64 - 0.5) * a,
-        (nz as f64 - 0.5) * a
+        0.00205 + (nx as f64 - 0.5) * a,
+        0.00205 + (ny as f64 - 0.5) * a,
+        0.00205 + (nz as f64 - 0.5) * a
     );
     let scene = Scene::parse(&text, "lattice-bench").expect("bench scene");
     let n = scene.n_particles();

@@ -3,31 +3,57 @@
 //! Symplectic Euler, the tutorial program's order: drift x += v Δt, θ += ω Δt, q ← exp(ω Δt) q with
 //! the old velocities; forces at the new positions; kick v += a Δt, ω += α Δt.
 //! Velocity Verlet: half kick, drift, forces, half kick.
+//! Each pass is one sweep over the particles; finiteness and the neighbour-list displacement check
+//! are folded into it rather than costing sweeps of their own.
 
-use crate::math::{add, quat_from_rotvec, quat_mul, scale, V3};
+use crate::math::{add, dot, quat_from_rotvec, quat_mul, scale, sub, V3};
 use crate::neighbour::PARALLEL_MIN;
 use crate::world::Particles;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-/// Zipped per-particle fields of the drift: ((position, rotation), orientation), (velocity, ω).
-type DriftItem<'a> = (((&'a mut V3, &'a mut V3), &'a mut [f64; 4]), (&'a V3, &'a V3));
-/// Zipped per-particle fields of the kick: (velocity, ω), (((force, torque), mass), inertia).
-type KickItem<'a> = ((&'a mut V3, &'a mut V3), (((&'a V3, &'a V3), &'a f64), &'a f64));
+/// Zipped per-particle fields of the drift: (index, (((position, rotation), orientation), (velocity, ω))).
+type DriftItem<'a> = (usize, (((&'a mut V3, &'a mut V3), &'a mut [f64; 4]), (&'a V3, &'a V3)));
+/// Zipped per-particle fields of the kick: (index, ((velocity, ω), (((force, torque), 1/mass), 1/inertia))).
+type KickItem<'a> = (usize, ((&'a mut V3, &'a mut V3), (((&'a V3, &'a V3), &'a f64), &'a f64)));
 
-/// Advance positions, rotation vectors and orientations by `dt` (s) with the current velocities.
-/// Returns the smallest index of a particle whose new position is not finite, if any.
-pub fn drift(p: &mut Particles, dt: f64) -> Option<usize> {
+#[inline(always)]
+fn finite(v: V3) -> bool {
+    v[0].is_finite() && v[1].is_finite() && v[2].is_finite()
+}
+
+/// What a drift found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DriftReport {
+    /// Smallest index of a particle whose new position is not finite.
+    pub non_finite: Option<usize>,
+    /// Some particle moved farther than the limit from its reference position.
+    pub moved_far: bool,
+}
+
+/// Advance positions, rotation vectors and orientations by `dt` (s) with the current velocities, and
+/// report whether any particle is now farther than `√limit2` (m) from `reference` (the neighbour
+/// list's positions at its last build; an empty or mismatched slice reports `moved_far`).
+pub fn drift(p: &mut Particles, dt: f64, reference: &[V3], limit2: f64) -> DriftReport {
     let n = p.len();
-    let one = |(((x, th), q), (v, w)): DriftItem| {
+    let bad = AtomicUsize::new(usize::MAX);
+    let far = AtomicBool::new(reference.len() != n);
+    let check_far = reference.len() == n;
+    let one = |(i, (((x, th), q), (v, w))): DriftItem| {
         *x = add(*x, scale(*v, dt));
         *th = add(*th, scale(*w, dt));
-        let dq = quat_from_rotvec(scale(*w, dt));
-        let mut r = quat_mul(dq, *q);
-        let len = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]).sqrt();
-        for c in r.iter_mut() {
-            *c /= len;
+        let r = quat_mul(quat_from_rotvec(scale(*w, dt)), *q);
+        let inv = 1.0 / (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]).sqrt();
+        *q = [r[0] * inv, r[1] * inv, r[2] * inv, r[3] * inv];
+        if !finite(*x) {
+            bad.fetch_min(i, Ordering::Relaxed);
         }
-        *q = r;
+        if check_far {
+            let d = sub(*x, reference[i]);
+            if dot(d, d) > limit2 {
+                far.store(true, Ordering::Relaxed);
+            }
+        }
     };
     if n >= PARALLEL_MIN {
         p.position
@@ -35,17 +61,19 @@ pub fn drift(p: &mut Particles, dt: f64) -> Option<usize> {
             .zip(p.rotation.par_iter_mut())
             .zip(p.orientation.par_iter_mut())
             .zip(p.velocity.par_iter().zip(p.angular_velocity.par_iter()))
+            .enumerate()
             .for_each(one);
-        p.position.par_iter().position_first(|x| !(x[0].is_finite() && x[1].is_finite() && x[2].is_finite()))
     } else {
         p.position
             .iter_mut()
             .zip(p.rotation.iter_mut())
             .zip(p.orientation.iter_mut())
             .zip(p.velocity.iter().zip(p.angular_velocity.iter()))
+            .enumerate()
             .for_each(one);
-        p.position.iter().position(|x| !(x[0].is_finite() && x[1].is_finite() && x[2].is_finite()))
     }
+    let b = bad.into_inner();
+    DriftReport { non_finite: (b != usize::MAX).then_some(b), moved_far: far.into_inner() }
 }
 
 /// Advance velocities by `fraction` × `dt` (s) from the stored contact force and torque plus gravity
@@ -53,24 +81,29 @@ pub fn drift(p: &mut Particles, dt: f64) -> Option<usize> {
 pub fn kick(p: &mut Particles, g: V3, dt: f64, fraction: f64) -> Option<usize> {
     let h = dt * fraction;
     let n = p.len();
-    let one = |((v, w), (((f, t), m), i)): KickItem| {
-        *v = add(*v, scale(add(scale(*f, 1.0 / m), g), h));
-        *w = add(*w, scale(*t, h / i));
+    let bad = AtomicUsize::new(usize::MAX);
+    let one = |(i, ((v, w), (((f, t), inv_m), inv_i))): KickItem| {
+        *v = add(*v, scale(add(scale(*f, *inv_m), g), h));
+        *w = add(*w, scale(*t, h * inv_i));
+        if !finite(*v) {
+            bad.fetch_min(i, Ordering::Relaxed);
+        }
     };
-    let bad = |v: &V3| !(v[0].is_finite() && v[1].is_finite() && v[2].is_finite());
     if n >= PARALLEL_MIN {
         p.velocity
             .par_iter_mut()
             .zip(p.angular_velocity.par_iter_mut())
-            .zip(p.force.par_iter().zip(p.torque.par_iter()).zip(p.mass.par_iter()).zip(p.inertia.par_iter()))
+            .zip(p.force.par_iter().zip(p.torque.par_iter()).zip(p.inv_mass.par_iter()).zip(p.inv_inertia.par_iter()))
+            .enumerate()
             .for_each(one);
-        p.velocity.par_iter().position_first(bad)
     } else {
         p.velocity
             .iter_mut()
             .zip(p.angular_velocity.iter_mut())
-            .zip(p.force.iter().zip(p.torque.iter()).zip(p.mass.iter()).zip(p.inertia.iter()))
+            .zip(p.force.iter().zip(p.torque.iter()).zip(p.inv_mass.iter()).zip(p.inv_inertia.iter()))
+            .enumerate()
             .for_each(one);
-        p.velocity.iter().position(bad)
     }
+    let b = bad.into_inner();
+    (b != usize::MAX).then_some(b)
 }

@@ -52,12 +52,16 @@ pub fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
 /// Unit quaternion of the rotation by the rotation vector `theta` (axis × angle, rad).
 #[inline(always)]
 pub fn quat_from_rotvec(theta: V3) -> [f64; 4] {
-    let angle = norm(theta);
-    if angle < 1e-300 {
-        return [1.0, 0.0, 0.0, 0.0];
-    }
-    let (s, c) = (0.5 * angle).sin_cos();
-    let k = s / angle;
+    let a2 = dot(theta, theta);
+    // Small angles (every time step of a DEM run): Taylor series of cos(a/2) and sin(a/2)/a, exact to
+    // rounding for a < 1e-2 (next terms a⁶/46080 and a⁶/645120 < 3e-17); sin_cos otherwise.
+    let (c, k) = if a2 < 1e-4 {
+        (1.0 - a2 / 8.0 + a2 * a2 / 384.0, 0.5 - a2 / 48.0 + a2 * a2 / 3840.0)
+    } else {
+        let angle = a2.sqrt();
+        let (s, c) = (0.5 * angle).sin_cos();
+        (c, s / angle)
+    };
     [c, theta[0] * k, theta[1] * k, theta[2] * k]
 }
 
@@ -88,5 +92,23 @@ impl SplitMix64 {
     /// Uniform in [0, 1).
     pub fn next_f64(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_vector_quaternion_matches_the_closed_form_on_both_branches() {
+        // q = (cos(a/2), sin(a/2) axis) for axis z, on either side of the series threshold a = 1e-2.
+        for a in [0.0, 1e-8, 1e-3, 0.009_999, 0.010_001, 0.5, 3.0] {
+            let q = quat_from_rotvec([0.0, 0.0, a]);
+            let (s, c) = (0.5f64 * a).sin_cos();
+            assert!((q[0] - c).abs() < 4e-16 && (q[3] - s).abs() < 4e-16 && q[1] == 0.0, "a = {a}: {q:?}");
+        }
+        // Rotating x by 90° about z gives y.
+        let v = quat_rotate(quat_from_rotvec([0.0, 0.0, std::f64::consts::FRAC_PI_2]), [1.0, 0.0, 0.0]);
+        assert!((v[0]).abs() < 1e-15 && (v[1] - 1.0).abs() < 1e-15);
     }
 }

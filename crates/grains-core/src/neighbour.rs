@@ -178,21 +178,14 @@ impl NeighbourList {
         self.second.is_empty()
     }
 
-    /// True when some particle moved more than half the skin since the last build (or never built).
-    pub fn needs_rebuild(&self, pos: &[V3]) -> bool {
-        if self.reference.len() != pos.len() {
-            return true;
-        }
-        let limit = 0.25 * self.skin * self.skin;
-        let moved = |(p, r): (&V3, &V3)| {
-            let d = sub(*p, *r);
-            dot(d, d) > limit
-        };
-        if pos.len() >= PARALLEL_MIN {
-            pos.par_iter().zip(self.reference.par_iter()).any(moved)
-        } else {
-            pos.iter().zip(self.reference.iter()).any(moved)
-        }
+    /// Positions at the last build, m (empty before the first).
+    pub fn reference(&self) -> &[V3] {
+        &self.reference
+    }
+
+    /// Squared displacement beyond which the list must be rebuilt: (skin / 2)², m².
+    pub fn rebuild_limit2(&self) -> f64 {
+        0.25 * self.skin * self.skin
     }
 
     /// Rebuild from positions `pos` (m) and radii `radius` (m), keeping the springs of pairs that remain.

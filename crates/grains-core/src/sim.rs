@@ -87,6 +87,8 @@ pub struct Simulation {
     max_overlap: f64,
     domain: Option<(V3, V3)>,
     forces_ready: bool,
+    /// The last drift moved some particle beyond half the skin.
+    moved_far: bool,
     pair_force: Vec<V3>,
     pair_torque_i: Vec<V3>,
     pair_torque_j: Vec<V3>,
@@ -125,6 +127,7 @@ impl Simulation {
             max_overlap: scene.max_overlap,
             domain: scene.domain,
             forces_ready: false,
+            moved_far: true,
             pair_force: Vec::new(),
             pair_torque_i: Vec::new(),
             pair_torque_j: Vec::new(),
@@ -147,9 +150,7 @@ impl Simulation {
         let dt = self.dt;
         match self.integrator {
             Integrator::SymplecticEuler => {
-                let bad = drift(&mut self.world.particles, dt);
-                self.step += 1;
-                self.check_finite(bad, "position")?;
+                self.drift(dt)?;
                 self.compute_forces()?;
                 let bad = kick(&mut self.world.particles, g, dt, 1.0);
                 self.check_finite(bad, "velocity")?;
@@ -160,15 +161,21 @@ impl Simulation {
                 }
                 let bad = kick(&mut self.world.particles, g, dt, 0.5);
                 self.check_finite(bad, "velocity")?;
-                let bad = drift(&mut self.world.particles, dt);
-                self.step += 1;
-                self.check_finite(bad, "position")?;
+                self.drift(dt)?;
                 self.compute_forces()?;
                 let bad = kick(&mut self.world.particles, g, dt, 0.5);
                 self.check_finite(bad, "velocity")?;
             }
         }
         self.check_domain()
+    }
+
+    fn drift(&mut self, dt: f64) -> Result<(), PhysicsError> {
+        let limit2 = self.list.rebuild_limit2();
+        let report = drift(&mut self.world.particles, dt, self.list.reference(), limit2);
+        self.step += 1;
+        self.moved_far |= report.moved_far;
+        self.check_finite(report.non_finite, "position")
     }
 
     fn fail(&self, particle: usize, cause: String) -> PhysicsError {
@@ -202,7 +209,8 @@ impl Simulation {
     /// Evaluate all contact forces and torques at the current state into `particles.force/torque`.
     pub fn compute_forces(&mut self) -> Result<(), PhysicsError> {
         let p = &self.world.particles;
-        if self.list.needs_rebuild(&p.position) {
+        if self.moved_far || self.list.reference().len() != p.len() {
+            self.moved_far = false;
             self.list.build(&p.position, &p.radius);
             let m = self.list.len();
             self.pair_force.resize(m, [0.0; 3]);
@@ -231,11 +239,15 @@ impl Simulation {
                 let cut = rad[i] + rad[j];
                 let dist2 = dot(d, d);
                 if dist2 >= cut * cut {
-                    *spring = [0.0; 3];
-                    *f = [0.0; 3];
-                    *ti = [0.0; 3];
-                    *tj = [0.0; 3];
-                    *ov = 0.0;
+                    // Separated: drop the contact's history (only the slots of a contact that just ended
+                    // hold anything, so most pairs write nothing).
+                    if *ov != 0.0 {
+                        *spring = [0.0; 3];
+                        *f = [0.0; 3];
+                        *ti = [0.0; 3];
+                        *tj = [0.0; 3];
+                        *ov = 0.0;
+                    }
                     return;
                 }
                 let dist = dist2.sqrt();

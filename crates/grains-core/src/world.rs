@@ -171,6 +171,10 @@ pub struct Particles {
     pub mass: Vec<f64>,
     /// Moment of inertia, kg·m².
     pub inertia: Vec<f64>,
+    /// 1 / mass, 1/kg.
+    pub inv_mass: Vec<f64>,
+    /// 1 / moment of inertia, 1/(kg·m²).
+    pub inv_inertia: Vec<f64>,
     /// Material index.
     pub material: Vec<u32>,
     /// Centre position, m.
@@ -238,6 +242,8 @@ impl World {
         };
         p.mass = (0..n).map(|i| sphere_mass(p.radius[i], scene.materials[init.material[i]].density)).collect();
         p.inertia = (0..n).map(|i| sphere_inertia(p.mass[i], p.radius[i])).collect();
+        p.inv_mass = p.mass.iter().map(|m| 1.0 / m).collect();
+        p.inv_inertia = p.inertia.iter().map(|i| 1.0 / i).collect();
         World {
             particles: p,
             walls: scene.walls.clone(),
