@@ -97,6 +97,10 @@ pub struct Simulation {
     wall_spring: Vec<V3>,
     wall_touch: Vec<u32>,
     wall_overlap: Vec<f64>,
+    /// Walls within r + skin of each particle at the last list build (CSR: `wall_start`, `wall_near`);
+    /// particles move less than half the skin between builds, so no other wall can touch.
+    wall_start: Vec<u32>,
+    wall_near: Vec<u32>,
     /// Contact counts of the previous force evaluation (shares of the rolling-torque limit).
     contacts_before: Vec<u32>,
 }
@@ -136,6 +140,8 @@ impl Simulation {
             wall_touch: vec![0; n],
             wall_overlap: vec![0.0; n],
             contacts_before: vec![0; n],
+            wall_start: Vec::new(),
+            wall_near: Vec::new(),
         }
     }
 
@@ -212,6 +218,18 @@ impl Simulation {
         if self.moved_far || self.list.reference().len() != p.len() {
             self.moved_far = false;
             self.list.build(&p.position, &p.radius);
+            self.wall_start.clear();
+            self.wall_near.clear();
+            self.wall_start.push(0);
+            let skin = self.list.skin;
+            for (x, &r) in p.position.iter().zip(&p.radius) {
+                for (w, wall) in self.world.walls.iter().enumerate() {
+                    if dot(sub(*x, wall.point), wall.normal) < r + skin {
+                        self.wall_near.push(w as u32);
+                    }
+                }
+                self.wall_start.push(self.wall_near.len() as u32);
+            }
             let m = self.list.len();
             self.pair_force.resize(m, [0.0; 3]);
             self.pair_torque_i.resize(m, [0.0; 3]);
@@ -308,6 +326,7 @@ impl Simulation {
             let l = &self.list;
             let (pf, pti, ptj, pov) = (&self.pair_force, &self.pair_torque_i, &self.pair_torque_j, &self.pair_overlap);
             let walls = &self.world.walls;
+            let (wall_start, wall_near) = (&self.wall_start, &self.wall_near);
             let wall_mat = &self.world.wall_material;
             let nw = walls.len().max(1);
             let gather = |(i, ((((force, torque), count), springs), (touch, wov))): GatherItem| {
@@ -331,7 +350,9 @@ impl Simulation {
                 }
                 let mut wt = 0u32;
                 let mut wmax = 0.0f64;
-                for (w, wall) in walls.iter().enumerate() {
+                for &w in &wall_near[wall_start[i] as usize..wall_start[i + 1] as usize] {
+                    let w = w as usize;
+                    let wall = &walls[w];
                     let spring = &mut springs[w];
                     let distance = dot(sub(pos[i], wall.point), wall.normal);
                     let overlap = rad[i] - distance;
