@@ -49,10 +49,7 @@ fn best_of(reps: usize, mut job: impl FnMut()) -> f64 {
 }
 
 fn main() {
-    let n: usize = std::env::args()
-        .skip(1)
-        .find_map(|a| a.parse().ok())
-        .unwrap_or(100_000);
+    let n: usize = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(100_000);
     let f = frame(n);
     let dir = std::env::temp_dir().join(format!("grains-vtp-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp folder");
@@ -60,7 +57,8 @@ fn main() {
     println!("vtp_write: {n} particles, Float64; engine time between frames ≈ {between_frames_ms:.0} ms (40 ms/step × 100 steps)");
     println!("{:<22} {:>10} {:>12} {:>10} {:>14}", "case", "MB", "encode ms", "write ms", "% of frame gap");
     let mut buf = Vec::new();
-    for (label, compress, level) in [("raw", false, 0), ("zlib level 1 (default)", true, 1), ("zlib level 6", true, 6)] {
+    for (label, compress, level) in [("raw", false, 0), ("zlib level 1 (default)", true, 1), ("zlib level 6", true, 6)]
+    {
         let mut enc = VtpEncoder::with_level(level);
         enc.encode_particles(&f, compress, &mut buf); // warm-up: buffers grow once
         let reps = if compress { 3 } else { 5 };
@@ -76,14 +74,15 @@ fn main() {
             f64::NAN
         };
         let total = if write_ms.is_nan() { enc_ms } else { write_ms };
-        println!(
-            "{label:<22} {mb:>10.2} {enc_ms:>12.1} {write_ms:>10.1} {:>13.1}%",
-            100.0 * total / between_frames_ms
-        );
+        println!("{label:<22} {mb:>10.2} {enc_ms:>12.1} {write_ms:>10.1} {:>13.1}%", 100.0 * total / between_frames_ms);
     }
     let t = Instant::now();
     let bytes = std::fs::read(dir.join("bench_1.vtp")).expect("read back");
     let back = decode_particles_vtp(&bytes).expect("decode");
-    println!("read + decode of the compressed frame: {:.1} ms ({} particles)", t.elapsed().as_secs_f64() * 1e3, back.len());
+    println!(
+        "read + decode of the compressed frame: {:.1} ms ({} particles)",
+        t.elapsed().as_secs_f64() * 1e3,
+        back.len()
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -15,25 +15,41 @@ pub fn push(out: &mut Vec<u8>, x: f64) {
         });
         return;
     }
-    let mut buf = [0u8; 40];
-    let len = {
-        let mut cur = std::io::Cursor::new(&mut buf[..]);
-        let _ = write!(cur, "{:e}", x);
-        cur.position() as usize
-    };
-    let s = &buf[..len];
+    // Shortest round-trip digits from ryu (several times faster than core's `{:e}`), then laid out
+    // as Python does. ryu writes "1e-5", "0.0001", "123.0" or "5.468e-9": read digits and exponent.
+    let mut buf = ryu::Buffer::new();
+    let s = buf.format_finite(x).as_bytes();
     let (neg, s) = if s[0] == b'-' { (true, &s[1..]) } else { (false, s) };
     let epos = s.iter().position(|&c| c == b'e').unwrap_or(s.len());
     let mant = &s[..epos];
-    let exp: i32 = std::str::from_utf8(&s[epos + 1..]).ok().and_then(|e| e.parse().ok()).unwrap_or(0);
+    let e10: i32 = std::str::from_utf8(s.get(epos + 1..).unwrap_or(b"")).ok().and_then(|e| e.parse().ok()).unwrap_or(0);
+    let point = mant.iter().position(|&c| c == b'.').unwrap_or(mant.len()) as i32;
     let mut digits = [0u8; 24];
     let mut nd = 0;
+    let mut lead = 0i32;
     for &c in mant {
-        if c != b'.' && nd < digits.len() {
+        if c == b'.' {
+            continue;
+        }
+        if nd == 0 && c == b'0' {
+            lead += 1;
+            continue;
+        }
+        if nd < digits.len() {
             digits[nd] = c;
             nd += 1;
         }
     }
+    while nd > 1 && digits[nd - 1] == b'0' {
+        nd -= 1;
+    }
+    if nd == 0 {
+        digits[0] = b'0';
+        nd = 1;
+        lead = point - 1;
+    }
+    // Scientific exponent: value = d.ddd × 10^exp.
+    let exp = point - 1 - lead + e10;
     let digits = &digits[..nd];
     if neg {
         out.push(b'-');
@@ -95,5 +111,14 @@ mod tests {
         assert_eq!(repr(1e16), "1e+16");
         assert_eq!(repr(-0.5), "-0.5");
         assert_eq!(repr(0.009999956053776885), "0.009999956053776885");
+        assert_eq!(repr(100.0), "100.0");
+        assert_eq!(repr(1e22), "1e+22");
+        assert_eq!(repr(1.5e-7), "1.5e-07");
+        assert_eq!(repr(1e15), "1000000000000000.0");
+        assert_eq!(repr(1234567890123456.0), "1234567890123456.0");
+        assert_eq!(repr(1.2345678901234568e17), "1.2345678901234568e+17");
+        assert_eq!(repr(0.001), "0.001");
+        assert_eq!(repr(-0.0), "-0.0");
+        assert_eq!(repr(2.5e-300), "2.5e-300");
     }
 }

@@ -1,7 +1,7 @@
 //! The run folder writer: every observer of a run, driven once per step.
 
 use super::atomic::{write_atomic, AtomicFile};
-use super::{legacy_vtk, motion, vtp};
+use super::{legacy_vtk, motion, pyfloat, vtp};
 
 use crate::error::RunError;
 use crate::frame::Frame;
@@ -173,10 +173,11 @@ impl RunWriter {
         if let Some(f) = self.stats.as_mut() {
             if step % s.stats_every == 0 {
                 let st = sim.stats();
-                let _ = writeln!(
-                    self.stats_text,
-                    "{step},{time},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e}",
-                    sim.world.particles.len(),
+                let t = &mut self.stats_text;
+                let _ = write!(t, "{step},");
+                pyfloat::push(t, time);
+                let _ = write!(t, ",{}", sim.world.particles.len());
+                for v in [
                     st.kinetic_translational,
                     st.kinetic_rotational,
                     st.potential_gravity,
@@ -184,10 +185,13 @@ impl RunWriter {
                     st.max_speed,
                     st.mean_angular_speed,
                     st.max_angular_speed,
-                    st.contacts,
-                    st.wall_contacts,
-                    st.max_overlap
-                );
+                ] {
+                    t.push(b',');
+                    pyfloat::push(t, v);
+                }
+                let _ = write!(t, ",{},{},", st.contacts, st.wall_contacts);
+                pyfloat::push(t, st.max_overlap);
+                t.push(b'\n');
                 if self.stats_text.len() > (1 << 16) {
                     f.write_all(&self.stats_text).map_err(io("cannot write stats.csv".into()))?;
                     self.stats_text.clear();

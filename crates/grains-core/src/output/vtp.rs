@@ -34,8 +34,9 @@ use std::path::Path;
 /// Uncompressed size of one zlib block, bytes (VTK's own default block size).
 pub const ZLIB_BLOCK_SIZE: usize = 1 << 15;
 
-/// zlib level used by [`encode_particles_vtp`]: 1 (fastest). Float64 particle data compresses to
-/// about the same size at level 6, at several times the cost (see `benches/vtp_write.rs`).
+/// zlib level used by [`encode_particles_vtp`]: 1 (fastest). Float64 particle data compresses
+/// to nearly the same size at level 6 (100k particles: 13.40 MB at level 1, 13.37 MB at level 6,
+/// 16.80 MB raw) at five times the cost (90 ms against 470 ms per frame, `benches/vtp_write.rs`).
 pub const DEFAULT_ZLIB_LEVEL: u32 = 1;
 
 /// A `.vtp` file that [`decode_vtk_xml`] cannot read: what is wrong, for a person.
@@ -328,18 +329,24 @@ fn compress_blocks(c: &mut Compress, raw: &[u8], out: &mut Vec<u8>) {
     for (k, block) in raw.chunks(ZLIB_BLOCK_SIZE).enumerate() {
         c.reset();
         let start = out.len();
-        // zlib's worst case is a few bytes per 16 KiB more than the input.
-        out.reserve(block.len() + block.len() / 64 + 64);
+        // Deflate into a slice sized to zlib's worst case (a few bytes per 16 KiB more than the
+        // input), not with `compress_vec`: that zero-fills the Vec's whole spare capacity on
+        // every call, megabytes per block once the buffer has grown to a frame.
+        let mut room = block.len() + block.len() / 64 + 64;
+        let mut written = 0;
         loop {
-            let consumed = c.total_in() as usize;
+            out.resize(start + room, 0);
+            let (in0, out0) = (c.total_in() as usize, c.total_out());
             let status = c
-                .compress_vec(&block[consumed..], out, FlushCompress::Finish)
-                .expect("deflating into a Vec cannot fail");
+                .compress(&block[in0..], &mut out[start + written..], FlushCompress::Finish)
+                .expect("deflating into memory cannot fail");
+            written += (c.total_out() - out0) as usize;
             if status == Status::StreamEnd {
                 break;
             }
-            out.reserve(block.len() / 4 + 64);
+            room += block.len() / 4 + 64;
         }
+        out.truncate(start + written);
         let size = (out.len() - start) as u64;
         let at = header_at + 24 + 8 * k;
         out[at..at + 8].copy_from_slice(&size.to_le_bytes());
@@ -472,7 +479,7 @@ pub fn write_particles_vtp(path: &Path, frame: &Frame, compress: bool) -> io::Re
 /// falling. Corners are counter-clockwise seen from the side the normal points to.
 pub fn wall_quad(point: [f64; 3], normal: [f64; 3], lo: [f64; 3], hi: [f64; 3]) -> [[f64; 3]; 4] {
     let len = dot(normal, normal).sqrt();
-    if !(len > 0.0) || !len.is_finite() {
+    if !len.is_finite() || len <= 0.0 {
         return [point; 4];
     }
     let n = normal.map(|x| x / len);
@@ -1320,10 +1327,7 @@ mod tests {
         let d =
             |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
         let (s1, s2) = (d(q[0], q[1]), d(q[1], q[2]));
-        let (mut a, mut b) = (s1.min(s2), s1.max(s2));
-        if a > b {
-            std::mem::swap(&mut a, &mut b);
-        }
+        let (a, b) = (s1.min(s2), s1.max(s2));
         assert!((a - 1.0).abs() < 1e-12, "side {a}");
         assert!((b - 2f64.sqrt()).abs() < 1e-12, "side {b}");
     }
