@@ -5,6 +5,17 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 BIN=$(realpath "${1:-target/release/grains}")
+# The client scripts (pv_check.py, blender_check.py, video_check.sh) live in the workplace's shared
+# folder beside the repository: $GRAINS_SHARED, else ../shared, else /work/shared.
+for cand in "${GRAINS_SHARED:-}" "$(pwd)/../shared" /work/shared; do
+  if [ -n "$cand" ] && [ -d "$cand/clients" ]; then SHARED=$(realpath "$cand"); break; fi
+done
+if [ -z "${SHARED:-}" ]; then
+  echo "check-real-tools: no shared/clients folder found (set GRAINS_SHARED to the folder holding clients/)" >&2
+  exit 2
+fi
+export GRAINS_CLIENTS="$SHARED/clients" PV_CHECK="$SHARED/clients/pv_check.py" VIDEO_CHECK="$SHARED/clients/video_check.sh"
+echo "client scripts: $GRAINS_CLIENTS"
 fail=0
 for check in paraview blender video; do
   echo "--- realtools/$check.sh ---"
