@@ -16,6 +16,7 @@
 
 use crate::PostError;
 use grains_core::output::atomic::write_atomic;
+use grains_core::sim::Stats;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -42,24 +43,11 @@ pub struct PlotArgs {
 /// Runs with at most this many particles get the tutorial's velocity figure by default.
 pub const SMALL_RUN: u64 = 10;
 
-/// The exact header of `stats.csv`.
-pub const STATS_HEADER: [&str; 13] = [
-    "step",
-    "time",
-    "n_particles",
-    "kinetic_translational",
-    "kinetic_rotational",
-    "potential_gravity",
-    "mean_speed",
-    "max_speed",
-    "mean_angular_speed",
-    "max_angular_speed",
-    "contacts",
-    "wall_contacts",
-    "max_overlap",
-];
+/// The exact header of `stats.csv`, as the engine writes it.
+pub static STATS_HEADER: std::sync::LazyLock<Vec<&'static str>> =
+    std::sync::LazyLock::new(|| grains_core::output::run_dir::STATS_HEADER.trim_end().split(',').collect());
 
-/// One row of `stats.csv`.
+/// One row of `stats.csv`: the engine's [`Stats`] at one step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StatsRow {
     /// Time step number.
@@ -68,26 +56,15 @@ pub struct StatsRow {
     pub time: f64,
     /// Number of particles.
     pub n_particles: u64,
-    /// Translational kinetic energy Σ ½ m v², J.
-    pub kinetic_translational: f64,
-    /// Rotational kinetic energy Σ ½ I ω², J.
-    pub kinetic_rotational: f64,
-    /// Gravitational potential energy, J.
-    pub potential_gravity: f64,
-    /// Mean translational speed |v|, m/s.
-    pub mean_speed: f64,
-    /// Largest translational speed, m/s.
-    pub max_speed: f64,
-    /// Mean rotational speed |ω|, rad/s.
-    pub mean_angular_speed: f64,
-    /// Largest rotational speed, rad/s.
-    pub max_angular_speed: f64,
-    /// Number of particle–particle contacts.
-    pub contacts: u64,
-    /// Number of particle–wall contacts.
-    pub wall_contacts: u64,
-    /// Largest overlap, m.
-    pub max_overlap: f64,
+    /// Energies, speeds and contact counts (units in [`Stats`]).
+    pub stats: Stats,
+}
+
+impl std::ops::Deref for StatsRow {
+    type Target = Stats;
+    fn deref(&self) -> &Stats {
+        &self.stats
+    }
 }
 
 /// Read `stats.csv`.
@@ -145,16 +122,18 @@ pub fn parse_stats(text: &str, path: &Path) -> Result<Vec<StatsRow>, PostError> 
             step: count(0)?,
             time: num(1)?,
             n_particles: count(2)?,
-            kinetic_translational: num(3)?,
-            kinetic_rotational: num(4)?,
-            potential_gravity: num(5)?,
-            mean_speed: num(6)?,
-            max_speed: num(7)?,
-            mean_angular_speed: num(8)?,
-            max_angular_speed: num(9)?,
-            contacts: count(10)?,
-            wall_contacts: count(11)?,
-            max_overlap: num(12)?,
+            stats: Stats {
+                kinetic_translational: num(3)?,
+                kinetic_rotational: num(4)?,
+                potential_gravity: num(5)?,
+                mean_speed: num(6)?,
+                max_speed: num(7)?,
+                mean_angular_speed: num(8)?,
+                max_angular_speed: num(9)?,
+                contacts: count(10)?,
+                wall_contacts: count(11)?,
+                max_overlap: num(12)?,
+            },
         };
         if let Some(prev) = rows.last() {
             let prev: &StatsRow = prev;
