@@ -7,7 +7,7 @@
 //! are folded into it rather than costing sweeps of their own.
 
 use crate::math::{add, dot, quat_from_rotvec, quat_mul, scale, sub, V3};
-use crate::neighbour::PARALLEL_MIN;
+use crate::neighbour::parallel;
 use crate::world::Particles;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -43,8 +43,14 @@ pub fn drift(p: &mut Particles, dt: f64, reference: &[V3], limit2: f64) -> Drift
         *x = add(*x, scale(*v, dt));
         *th = add(*th, scale(*w, dt));
         let r = quat_mul(quat_from_rotvec(scale(*w, dt)), *q);
-        let inv = 1.0 / (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]).sqrt();
-        *q = [r[0] * inv, r[1] * inv, r[2] * inv, r[3] * inv];
+        // A product of unit quaternions stays unit to rounding; renormalise only when it has drifted.
+        let n2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+        *q = if (n2 - 1.0).abs() > 1e-13 {
+            let inv = 1.0 / n2.sqrt();
+            [r[0] * inv, r[1] * inv, r[2] * inv, r[3] * inv]
+        } else {
+            r
+        };
         if !finite(*x) {
             bad.fetch_min(i, Ordering::Relaxed);
         }
@@ -55,7 +61,7 @@ pub fn drift(p: &mut Particles, dt: f64, reference: &[V3], limit2: f64) -> Drift
             }
         }
     };
-    if n >= PARALLEL_MIN {
+    if parallel(n) {
         p.position
             .par_iter_mut()
             .zip(p.rotation.par_iter_mut())
@@ -89,7 +95,7 @@ pub fn kick(p: &mut Particles, g: V3, dt: f64, fraction: f64) -> Option<usize> {
             bad.fetch_min(i, Ordering::Relaxed);
         }
     };
-    if n >= PARALLEL_MIN {
+    if parallel(n) {
         p.velocity
             .par_iter_mut()
             .zip(p.angular_velocity.par_iter_mut())

@@ -12,6 +12,13 @@ use rayon::prelude::*;
 /// Below this many particles the loops run serially: rayon's fork–join would cost more than the work.
 pub const PARALLEL_MIN: usize = 2048;
 
+/// Whether loops over `n` items go parallel: enough work, and more than one thread to share it.
+/// Both paths compute the same numbers (each item is independent and sums run in a fixed order).
+#[inline]
+pub fn parallel(n: usize) -> bool {
+    n >= PARALLEL_MIN && rayon::current_num_threads() > 1
+}
+
 /// A uniform grid of cubic cells with particles sorted into them (counting sort, index order kept).
 #[derive(Debug, Clone, Default)]
 pub struct CellGrid {
@@ -212,7 +219,7 @@ impl NeighbourList {
             });
             *c = k;
         };
-        if n >= PARALLEL_MIN {
+        if parallel(n) {
             self.counts.par_iter_mut().enumerate().for_each(count);
         } else {
             self.counts.iter_mut().enumerate().for_each(count);
@@ -267,7 +274,7 @@ impl NeighbourList {
                 rest_s = b;
                 rest_p = pb;
             }
-            if n >= PARALLEL_MIN {
+            if parallel(n) {
                 rows.into_par_iter().for_each(|(i, r, s)| fill(i, r, s));
             } else {
                 rows.into_iter().for_each(|(i, r, s)| fill(i, r, s));

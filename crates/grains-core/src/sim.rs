@@ -5,7 +5,7 @@ use crate::error::PhysicsError;
 use crate::frame::Frame;
 use crate::integrate::{drift, kick};
 use crate::math::{add, cross, dot, neg, norm, scale, sub, V3};
-use crate::neighbour::{NeighbourList, PARALLEL_MIN};
+use crate::neighbour::{parallel, NeighbourList};
 use crate::scene::{Integrator, Scene};
 use crate::world::{damping_factor, effective_mass, effective_radius, World};
 use rayon::prelude::*;
@@ -199,11 +199,8 @@ impl Simulation {
         let Some((lo, hi)) = self.domain else { return Ok(()) };
         let outside = |x: &V3| (0..3).any(|k| x[k] < lo[k] || x[k] > hi[k]);
         let pos = &self.world.particles.position;
-        let bad = if pos.len() >= PARALLEL_MIN {
-            pos.par_iter().position_first(outside)
-        } else {
-            pos.iter().position(outside)
-        };
+        let bad =
+            if parallel(pos.len()) { pos.par_iter().position_first(outside) } else { pos.iter().position(outside) };
         match bad {
             None => Ok(()),
             Some(i) => {
@@ -301,7 +298,7 @@ impl Simulation {
                 .zip(l.spring.iter_mut())
                 .zip(self.pair_force.iter_mut().zip(self.pair_torque_i.iter_mut()))
                 .zip(self.pair_torque_j.iter_mut().zip(self.pair_overlap.iter_mut()));
-            if n >= PARALLEL_MIN {
+            if parallel(n) {
                 l.first
                     .par_iter()
                     .zip(l.second.par_iter())
@@ -389,7 +386,7 @@ impl Simulation {
                 *touch = wt;
                 *wov = wmax;
             };
-            if n >= PARALLEL_MIN {
+            if parallel(n) {
                 p.force
                     .par_iter_mut()
                     .zip(p.torque.par_iter_mut())
@@ -470,11 +467,8 @@ impl Simulation {
             s
         };
         let chunks = n.div_ceil(SUM_CHUNK);
-        let parts: Vec<Stats> = if n >= PARALLEL_MIN {
-            (0..chunks).into_par_iter().map(part).collect()
-        } else {
-            (0..chunks).map(part).collect()
-        };
+        let parts: Vec<Stats> =
+            if parallel(n) { (0..chunks).into_par_iter().map(part).collect() } else { (0..chunks).map(part).collect() };
         let mut s = Stats::default();
         for q in &parts {
             s.kinetic_translational += q.kinetic_translational;
