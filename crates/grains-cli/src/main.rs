@@ -169,6 +169,13 @@ fn run(a: &RunArgs) -> ExitCode {
 }
 
 fn main() -> ExitCode {
+    // Like other Unix tools, end quietly when the reader of our output goes away (`grains … | head`),
+    // instead of Rust's default of ignoring SIGPIPE and then panicking in println!.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run(a) => return run(a),
