@@ -105,12 +105,6 @@ pub struct Simulation {
     contacts_before: Vec<u32>,
 }
 
-/// Zipped per-pair fields of the pair pass: (index, (((i, j), spring), (force, torque on i)), (torque on j, overlap)).
-type PairItem<'a> = (usize, ((((&'a u32, &'a u32), &'a mut V3), (&'a mut V3, &'a mut V3)), (&'a mut V3, &'a mut f64)));
-/// Zipped per-particle fields of the gather pass:
-/// (index, (((force, torque), contacts), wall springs), (wall contacts, largest wall overlap)).
-type GatherItem<'a> = (usize, ((((&'a mut V3, &'a mut V3), &'a mut u32), &'a mut [V3]), (&'a mut u32, &'a mut f64)));
-
 /// Fixed chunk for deterministic parallel sums: the same partial sums whatever the thread count.
 const SUM_CHUNK: usize = 4096;
 
@@ -240,76 +234,34 @@ impl Simulation {
         let failed_pair = AtomicUsize::new(usize::MAX);
         let n = p.len();
 
-        // Pair pass: every pair of the Verlet list, independently.
+        // Pair pass: every pair of the Verlet list, independently, by blocks of rows.
         {
-            let (pos, vel, omg, rad, mass, inertia, mat) =
-                (&p.position, &p.velocity, &p.angular_velocity, &p.radius, &p.mass, &p.inertia, &p.material);
-            // The rolling torque of each contact may stop at most its share of the relative rotation
-            // (shared by the contacts of the last step), so several contacts together never reverse it.
-            let contacts = &p.n_contacts;
-            let share = |i: usize| inertia[i] / contacts[i].max(1) as f64;
-            let kernel = |(k, ((((&i, &j), spring), (f, ti)), (tj, ov))): PairItem| {
-                let (i, j) = (i as usize, j as usize);
-                let d = sub(pos[j], pos[i]);
-                let cut = rad[i] + rad[j];
-                let dist2 = dot(d, d);
-                if dist2 >= cut * cut {
-                    // Separated: drop the contact's history (only the slots of a contact that just ended
-                    // hold anything, so most pairs write nothing).
-                    if *ov != 0.0 {
-                        *spring = [0.0; 3];
-                        *f = [0.0; 3];
-                        *ti = [0.0; 3];
-                        *tj = [0.0; 3];
-                        *ov = 0.0;
-                    }
-                    return;
-                }
-                let dist = dist2.sqrt();
-                let n = if dist > 0.0 { scale(d, 1.0 / dist) } else { [1.0, 0.0, 0.0] };
-                let overlap = cut - dist;
-                if overlap > max_overlap * rad[i].min(rad[j]) {
-                    failed_pair.fetch_min(k, Ordering::Relaxed);
-                }
-                let spin = add(scale(omg[i], rad[i]), scale(omg[j], rad[j]));
-                let v_r = add(sub(vel[i], vel[j]), cross(spin, n));
-                let input = ContactInput {
-                    normal: n,
-                    overlap,
-                    relative_velocity: v_r,
-                    relative_angular_velocity: sub(omg[i], omg[j]),
-                    effective_mass: effective_mass(mass[i], mass[j]),
-                    effective_radius: effective_radius(rad[i], rad[j]),
-                    effective_inertia: effective_mass(share(i), share(j)),
-                    params: table.get(mat[i], mat[j]),
-                };
-                let out = resolve(&input, spring, dt, models);
-                *f = out.force;
-                // Arms: r_i n from i to the contact point, −r_j n from j; force on j is −F_t.
-                *ti = add(scale(cross(n, out.tangential), rad[i]), out.rolling_torque);
-                *tj = sub(scale(cross(n, out.tangential), rad[j]), out.rolling_torque);
-                *ov = overlap;
+            let ctx = PairCtx {
+                pos: &p.position,
+                vel: &p.velocity,
+                omg: &p.angular_velocity,
+                rad: &p.radius,
+                mass: &p.mass,
+                inertia: &p.inertia,
+                mat: &p.material,
+                contacts: &p.n_contacts,
+                start: &self.list.start,
+                second: &self.list.second,
+                table,
+                dt,
+                models,
+                max_overlap,
+                failed: &failed_pair,
+                parallel: parallel(n),
             };
-            let l = &mut self.list;
-            let items = l
-                .first
-                .iter()
-                .zip(l.second.iter())
-                .zip(l.spring.iter_mut())
-                .zip(self.pair_force.iter_mut().zip(self.pair_torque_i.iter_mut()))
-                .zip(self.pair_torque_j.iter_mut().zip(self.pair_overlap.iter_mut()));
-            if parallel(n) {
-                l.first
-                    .par_iter()
-                    .zip(l.second.par_iter())
-                    .zip(l.spring.par_iter_mut())
-                    .zip(self.pair_force.par_iter_mut().zip(self.pair_torque_i.par_iter_mut()))
-                    .zip(self.pair_torque_j.par_iter_mut().zip(self.pair_overlap.par_iter_mut()))
-                    .enumerate()
-                    .for_each(kernel);
-            } else {
-                items.enumerate().for_each(kernel);
-            }
+            let out = PairOut {
+                spring: &mut self.list.spring,
+                force: &mut self.pair_force,
+                torque_i: &mut self.pair_torque_i,
+                torque_j: &mut self.pair_torque_j,
+                overlap: &mut self.pair_overlap,
+            };
+            pair_pass(&ctx, 0, n, out);
         }
 
         // Gather pass: per particle, sum its pairs in a fixed order, then its walls.
@@ -317,94 +269,40 @@ impl Simulation {
         self.contacts_before.clone_from(&self.world.particles.n_contacts);
         {
             let p = &mut self.world.particles;
-            let (pos, vel, omg, rad, mass, inertia, mat) =
-                (&p.position, &p.velocity, &p.angular_velocity, &p.radius, &p.mass, &p.inertia, &p.material);
-            let contacts_before: &[u32] = &self.contacts_before;
-            let l = &self.list;
-            let (pf, pti, ptj, pov) = (&self.pair_force, &self.pair_torque_i, &self.pair_torque_j, &self.pair_overlap);
-            let walls = &self.world.walls;
-            let (wall_start, wall_near) = (&self.wall_start, &self.wall_near);
-            let wall_mat = &self.world.wall_material;
-            let nw = walls.len().max(1);
-            let gather = |(i, ((((force, torque), count), springs), (touch, wov))): GatherItem| {
-                let mut f = [0.0; 3];
-                let mut t = [0.0; 3];
-                let mut c = 0u32;
-                for k in l.start[i] as usize..l.start[i + 1] as usize {
-                    if pov[k] > 0.0 {
-                        f = add(f, pf[k]);
-                        t = add(t, pti[k]);
-                        c += 1;
-                    }
-                }
-                for &k in &l.col_pair[l.col_start[i] as usize..l.col_start[i + 1] as usize] {
-                    let k = k as usize;
-                    if pov[k] > 0.0 {
-                        f = sub(f, pf[k]);
-                        t = add(t, ptj[k]);
-                        c += 1;
-                    }
-                }
-                let mut wt = 0u32;
-                let mut wmax = 0.0f64;
-                for &w in &wall_near[wall_start[i] as usize..wall_start[i + 1] as usize] {
-                    let w = w as usize;
-                    let wall = &walls[w];
-                    let spring = &mut springs[w];
-                    let distance = dot(sub(pos[i], wall.point), wall.normal);
-                    let overlap = rad[i] - distance;
-                    if overlap <= 0.0 {
-                        *spring = [0.0; 3];
-                        continue;
-                    }
-                    if overlap > max_overlap * rad[i] {
-                        failed_wall.fetch_min(i * nw + w, Ordering::Relaxed);
-                    }
-                    // n from the sphere centre to the wall; the wall is a partner of infinite mass.
-                    let n = neg(wall.normal);
-                    let v_r = add(vel[i], cross(scale(omg[i], rad[i]), n));
-                    let input = ContactInput {
-                        normal: n,
-                        overlap,
-                        relative_velocity: v_r,
-                        relative_angular_velocity: omg[i],
-                        effective_mass: mass[i],
-                        effective_radius: rad[i],
-                        effective_inertia: inertia[i] / contacts_before[i].max(1) as f64,
-                        params: table.get(mat[i], wall_mat[w]),
-                    };
-                    let out = resolve(&input, spring, dt, models);
-                    f = add(f, out.force);
-                    t = add(t, add(scale(cross(n, out.tangential), rad[i]), out.rolling_torque));
-                    c += 1;
-                    wt += 1;
-                    wmax = wmax.max(overlap);
-                }
-                *force = f;
-                *torque = t;
-                *count = c;
-                *touch = wt;
-                *wov = wmax;
+            let ctx = GatherCtx {
+                pos: &p.position,
+                vel: &p.velocity,
+                omg: &p.angular_velocity,
+                rad: &p.radius,
+                mass: &p.mass,
+                inertia: &p.inertia,
+                mat: &p.material,
+                contacts_before: &self.contacts_before,
+                list: &self.list,
+                pair_force: &self.pair_force,
+                pair_torque_i: &self.pair_torque_i,
+                pair_torque_j: &self.pair_torque_j,
+                pair_overlap: &self.pair_overlap,
+                walls: &self.world.walls,
+                wall_material: &self.world.wall_material,
+                wall_start: &self.wall_start,
+                wall_near: &self.wall_near,
+                table,
+                dt,
+                models,
+                max_overlap,
+                failed: &failed_wall,
+                parallel: parallel(n),
             };
-            if parallel(n) {
-                p.force
-                    .par_iter_mut()
-                    .zip(p.torque.par_iter_mut())
-                    .zip(p.n_contacts.par_iter_mut())
-                    .zip(self.wall_spring.par_chunks_mut(nw))
-                    .zip(self.wall_touch.par_iter_mut().zip(self.wall_overlap.par_iter_mut()))
-                    .enumerate()
-                    .for_each(gather);
-            } else {
-                p.force
-                    .iter_mut()
-                    .zip(p.torque.iter_mut())
-                    .zip(p.n_contacts.iter_mut())
-                    .zip(self.wall_spring.chunks_mut(nw))
-                    .zip(self.wall_touch.iter_mut().zip(self.wall_overlap.iter_mut()))
-                    .enumerate()
-                    .for_each(gather);
-            }
+            let out = GatherOut {
+                force: &mut p.force,
+                torque: &mut p.torque,
+                count: &mut p.n_contacts,
+                wall_spring: &mut self.wall_spring,
+                wall_touch: &mut self.wall_touch,
+                wall_overlap: &mut self.wall_overlap,
+            };
+            gather_pass(&ctx, 0, n, out);
         }
         self.forces_ready = true;
 
@@ -511,5 +409,267 @@ impl Simulation {
         frame.n_contacts.clone_from(&p.n_contacts);
         frame.material.clear();
         frame.material.extend_from_slice(&p.material);
+    }
+}
+
+/// What the pair pass reads: particle state, the list, parameters.
+struct PairCtx<'a> {
+    pos: &'a [V3],
+    vel: &'a [V3],
+    omg: &'a [V3],
+    rad: &'a [f64],
+    mass: &'a [f64],
+    inertia: &'a [f64],
+    mat: &'a [u32],
+    contacts: &'a [u32],
+    start: &'a [u32],
+    second: &'a [u32],
+    table: &'a crate::world::PairTable,
+    dt: f64,
+    models: Models,
+    max_overlap: f64,
+    failed: &'a AtomicUsize,
+    parallel: bool,
+}
+
+/// What the pair pass writes, for the pairs of a block of rows.
+struct PairOut<'a> {
+    spring: &'a mut [V3],
+    force: &'a mut [V3],
+    torque_i: &'a mut [V3],
+    torque_j: &'a mut [V3],
+    overlap: &'a mut [f64],
+}
+
+impl<'a> PairOut<'a> {
+    fn split_at(self, k: usize) -> (PairOut<'a>, PairOut<'a>) {
+        let (s0, s1) = self.spring.split_at_mut(k);
+        let (f0, f1) = self.force.split_at_mut(k);
+        let (a0, a1) = self.torque_i.split_at_mut(k);
+        let (b0, b1) = self.torque_j.split_at_mut(k);
+        let (o0, o1) = self.overlap.split_at_mut(k);
+        (
+            PairOut { spring: s0, force: f0, torque_i: a0, torque_j: b0, overlap: o0 },
+            PairOut { spring: s1, force: f1, torque_i: a1, torque_j: b1, overlap: o1 },
+        )
+    }
+}
+
+/// Rows per block below which the pair pass runs serially.
+const PAIR_BLOCK_ROWS: usize = 1024;
+
+/// Pairs of rows `i0..i1`, whose slots are `out` (slot 0 = pair `start[i0]`); halves run in parallel.
+fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
+    if c.parallel && i1 - i0 > PAIR_BLOCK_ROWS {
+        let mid = (i0 + i1) / 2;
+        let (left, right) = out.split_at((c.start[mid] - c.start[i0]) as usize);
+        rayon::join(|| pair_pass(c, i0, mid, left), || pair_pass(c, mid, i1, right));
+        return;
+    }
+    let base = c.start[i0] as usize;
+    for i in i0..i1 {
+        let (xi, ri) = (c.pos[i], c.rad[i]);
+        for k in c.start[i] as usize..c.start[i + 1] as usize {
+            let j = c.second[k] as usize;
+            let s = k - base;
+            let d = sub(c.pos[j], xi);
+            let cut = ri + c.rad[j];
+            let dist2 = dot(d, d);
+            if dist2 >= cut * cut {
+                // Separated: drop the contact's history (only the slots of a contact that just ended hold
+                // anything, so most pairs write nothing).
+                if out.overlap[s] != 0.0 {
+                    out.spring[s] = [0.0; 3];
+                    out.force[s] = [0.0; 3];
+                    out.torque_i[s] = [0.0; 3];
+                    out.torque_j[s] = [0.0; 3];
+                    out.overlap[s] = 0.0;
+                }
+                continue;
+            }
+            touching_pair(
+                c,
+                i,
+                j,
+                k,
+                d,
+                dist2,
+                &mut out.spring[s],
+                [&mut out.force[s], &mut out.torque_i[s], &mut out.torque_j[s]],
+                &mut out.overlap[s],
+            );
+        }
+    }
+}
+
+/// One touching pair (i, j) at separation `d` = x_j − x_i (m), |d|² = `dist2`: contact law, torques.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn touching_pair(
+    c: &PairCtx,
+    i: usize,
+    j: usize,
+    k: usize,
+    d: V3,
+    dist2: f64,
+    spring: &mut V3,
+    [f, ti, tj]: [&mut V3; 3],
+    ov: &mut f64,
+) {
+    let (rad, omg) = (c.rad, c.omg);
+    let cut = rad[i] + rad[j];
+    let dist = dist2.sqrt();
+    let n = if dist > 0.0 { scale(d, 1.0 / dist) } else { [1.0, 0.0, 0.0] };
+    let overlap = cut - dist;
+    if overlap > c.max_overlap * rad[i].min(rad[j]) {
+        c.failed.fetch_min(k, Ordering::Relaxed);
+    }
+    // The rolling torque of each contact may stop at most its share of the relative rotation (shared by
+    // the contacts of the last step), so several contacts together never reverse it.
+    let share = |i: usize| c.inertia[i] / c.contacts[i].max(1) as f64;
+    let spin = add(scale(omg[i], rad[i]), scale(omg[j], rad[j]));
+    let v_r = add(sub(c.vel[i], c.vel[j]), cross(spin, n));
+    let input = ContactInput {
+        normal: n,
+        overlap,
+        relative_velocity: v_r,
+        relative_angular_velocity: sub(omg[i], omg[j]),
+        effective_mass: effective_mass(c.mass[i], c.mass[j]),
+        effective_radius: effective_radius(rad[i], rad[j]),
+        effective_inertia: effective_mass(share(i), share(j)),
+        params: c.table.get(c.mat[i], c.mat[j]),
+    };
+    let out = resolve(&input, spring, c.dt, c.models);
+    *f = out.force;
+    // Arms: r_i n from i to the contact point, −r_j n from j; force on j is −F_t.
+    *ti = add(scale(cross(n, out.tangential), rad[i]), out.rolling_torque);
+    *tj = sub(scale(cross(n, out.tangential), rad[j]), out.rolling_torque);
+    *ov = overlap;
+}
+
+/// What the gather pass reads.
+struct GatherCtx<'a> {
+    pos: &'a [V3],
+    vel: &'a [V3],
+    omg: &'a [V3],
+    rad: &'a [f64],
+    mass: &'a [f64],
+    inertia: &'a [f64],
+    mat: &'a [u32],
+    contacts_before: &'a [u32],
+    list: &'a NeighbourList,
+    pair_force: &'a [V3],
+    pair_torque_i: &'a [V3],
+    pair_torque_j: &'a [V3],
+    pair_overlap: &'a [f64],
+    walls: &'a [crate::scene::Wall],
+    wall_material: &'a [u32],
+    wall_start: &'a [u32],
+    wall_near: &'a [u32],
+    table: &'a crate::world::PairTable,
+    dt: f64,
+    models: Models,
+    max_overlap: f64,
+    failed: &'a AtomicUsize,
+    parallel: bool,
+}
+
+/// What the gather pass writes, for a block of particles.
+struct GatherOut<'a> {
+    force: &'a mut [V3],
+    torque: &'a mut [V3],
+    count: &'a mut [u32],
+    /// `walls.len().max(1)` springs per particle.
+    wall_spring: &'a mut [V3],
+    wall_touch: &'a mut [u32],
+    wall_overlap: &'a mut [f64],
+}
+
+impl<'a> GatherOut<'a> {
+    fn split_at(self, i: usize, nw: usize) -> (GatherOut<'a>, GatherOut<'a>) {
+        let (f0, f1) = self.force.split_at_mut(i);
+        let (t0, t1) = self.torque.split_at_mut(i);
+        let (c0, c1) = self.count.split_at_mut(i);
+        let (s0, s1) = self.wall_spring.split_at_mut(i * nw);
+        let (w0, w1) = self.wall_touch.split_at_mut(i);
+        let (o0, o1) = self.wall_overlap.split_at_mut(i);
+        (
+            GatherOut { force: f0, torque: t0, count: c0, wall_spring: s0, wall_touch: w0, wall_overlap: o0 },
+            GatherOut { force: f1, torque: t1, count: c1, wall_spring: s1, wall_touch: w1, wall_overlap: o1 },
+        )
+    }
+}
+
+/// Particles `i0..i1` (slot 0 of `out` = particle i0): sum each one's pairs in a fixed order (its row,
+/// then its column), then resolve its wall contacts; halves run in parallel.
+fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
+    let nw = c.walls.len().max(1);
+    if c.parallel && i1 - i0 > PAIR_BLOCK_ROWS {
+        let mid = (i0 + i1) / 2;
+        let (left, right) = out.split_at(mid - i0, nw);
+        rayon::join(|| gather_pass(c, i0, mid, left), || gather_pass(c, mid, i1, right));
+        return;
+    }
+    let l = c.list;
+    let (pf, pov) = (c.pair_force, c.pair_overlap);
+    for i in i0..i1 {
+        let s = i - i0;
+        let mut f = [0.0; 3];
+        let mut t = [0.0; 3];
+        let mut count = 0u32;
+        for k in l.start[i] as usize..l.start[i + 1] as usize {
+            if pov[k] > 0.0 {
+                f = add(f, pf[k]);
+                t = add(t, c.pair_torque_i[k]);
+                count += 1;
+            }
+        }
+        for &k in &l.col_pair[l.col_start[i] as usize..l.col_start[i + 1] as usize] {
+            let k = k as usize;
+            if pov[k] > 0.0 {
+                f = sub(f, pf[k]);
+                t = add(t, c.pair_torque_j[k]);
+                count += 1;
+            }
+        }
+        let mut touching = 0u32;
+        let mut deepest = 0.0f64;
+        for &w in &c.wall_near[c.wall_start[i] as usize..c.wall_start[i + 1] as usize] {
+            let w = w as usize;
+            let wall = &c.walls[w];
+            let spring = &mut out.wall_spring[s * nw + w];
+            let r = c.rad[i];
+            let overlap = r - dot(sub(c.pos[i], wall.point), wall.normal);
+            if overlap <= 0.0 {
+                *spring = [0.0; 3];
+                continue;
+            }
+            if overlap > c.max_overlap * r {
+                c.failed.fetch_min(i * nw + w, Ordering::Relaxed);
+            }
+            // n from the sphere centre to the wall; the wall is a partner of infinite mass.
+            let n = neg(wall.normal);
+            let input = ContactInput {
+                normal: n,
+                overlap,
+                relative_velocity: add(c.vel[i], cross(scale(c.omg[i], r), n)),
+                relative_angular_velocity: c.omg[i],
+                effective_mass: c.mass[i],
+                effective_radius: r,
+                effective_inertia: c.inertia[i] / c.contacts_before[i].max(1) as f64,
+                params: c.table.get(c.mat[i], c.wall_material[w]),
+            };
+            let res = resolve(&input, spring, c.dt, c.models);
+            f = add(f, res.force);
+            t = add(t, add(scale(cross(n, res.tangential), r), res.rolling_torque));
+            count += 1;
+            touching += 1;
+            deepest = deepest.max(overlap);
+        }
+        out.force[s] = f;
+        out.torque[s] = t;
+        out.count[s] = count;
+        out.wall_touch[s] = touching;
+        out.wall_overlap[s] = deepest;
     }
 }
