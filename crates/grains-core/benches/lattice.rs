@@ -64,9 +64,7 @@ seed = 12345
             let mut sim = Simulation::new(&scene);
             sim.compute_forces().unwrap();
             let t = Instant::now();
-            for _ in 0..steps {
-                sim.step().expect("bench runs");
-            }
+            sim.advance(steps).expect("bench runs");
             let s = t.elapsed().as_secs_f64();
             println!(
                 "lattice {n} particles, {steps} steps, {threads} thread(s): {s:.3} s, {:.0} steps/s, {:.3e} particle-steps/s, {:.1} ns per particle-step per thread; {} list builds, {} contacts",

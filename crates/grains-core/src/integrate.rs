@@ -42,15 +42,7 @@ pub fn drift(p: &mut Particles, dt: f64, reference: &[V3], limit2: f64) -> Drift
     let one = |(i, (((x, th), q), (v, w))): DriftItem| {
         *x = add(*x, scale(*v, dt));
         *th = add(*th, scale(*w, dt));
-        let r = quat_mul(quat_from_rotvec(scale(*w, dt)), *q);
-        // A product of unit quaternions stays unit to rounding; renormalise only when it has drifted.
-        let n2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
-        *q = if (n2 - 1.0).abs() > 1e-13 {
-            let inv = 1.0 / n2.sqrt();
-            [r[0] * inv, r[1] * inv, r[2] * inv, r[3] * inv]
-        } else {
-            r
-        };
+        *q = rotate_orientation(*q, *w, dt);
         if !finite(*x) {
             bad.fetch_min(i, Ordering::Relaxed);
         }
@@ -112,4 +104,80 @@ pub fn kick(p: &mut Particles, g: V3, dt: f64, fraction: f64) -> Option<usize> {
     }
     let b = bad.into_inner();
     (b != usize::MAX).then_some(b)
+}
+
+/// Symplectic Euler's kick of one step and drift of the next in one sweep: v += (F/m + g) Δt,
+/// ω += T/I Δt, then x += v Δt, θ += ω Δt, q ← exp(ω Δt) q. The same operations in the same order as
+/// [`kick`] then [`drift`], so the numbers are identical; it saves one pass over the particles.
+/// Returns the first particle with a non-finite velocity and the drift's report.
+pub fn kick_drift(p: &mut Particles, g: V3, dt: f64, reference: &[V3], limit2: f64) -> (Option<usize>, DriftReport) {
+    let n = p.len();
+    let bad_v = AtomicUsize::new(usize::MAX);
+    let bad_x = AtomicUsize::new(usize::MAX);
+    let far = AtomicBool::new(reference.len() != n);
+    let check_far = reference.len() == n;
+    type Item<'a> = (
+        usize,
+        (
+            (((&'a mut V3, &'a mut V3), (&'a mut V3, &'a mut V3)), &'a mut [f64; 4]),
+            (((&'a V3, &'a V3), &'a f64), &'a f64),
+        ),
+    );
+    let one = |(i, ((((v, w), (x, th)), q), (((f, t), inv_m), inv_i))): Item| {
+        *v = add(*v, scale(add(scale(*f, *inv_m), g), dt));
+        *w = add(*w, scale(*t, dt * inv_i));
+        if !finite(*v) {
+            bad_v.fetch_min(i, Ordering::Relaxed);
+        }
+        *x = add(*x, scale(*v, dt));
+        *th = add(*th, scale(*w, dt));
+        *q = rotate_orientation(*q, *w, dt);
+        if !finite(*x) {
+            bad_x.fetch_min(i, Ordering::Relaxed);
+        }
+        if check_far {
+            let d = sub(*x, reference[i]);
+            if dot(d, d) > limit2 {
+                far.store(true, Ordering::Relaxed);
+            }
+        }
+    };
+    if parallel(n) {
+        p.velocity
+            .par_iter_mut()
+            .zip(p.angular_velocity.par_iter_mut())
+            .zip(p.position.par_iter_mut().zip(p.rotation.par_iter_mut()))
+            .zip(p.orientation.par_iter_mut())
+            .zip(p.force.par_iter().zip(p.torque.par_iter()).zip(p.inv_mass.par_iter()).zip(p.inv_inertia.par_iter()))
+            .enumerate()
+            .for_each(one);
+    } else {
+        p.velocity
+            .iter_mut()
+            .zip(p.angular_velocity.iter_mut())
+            .zip(p.position.iter_mut().zip(p.rotation.iter_mut()))
+            .zip(p.orientation.iter_mut())
+            .zip(p.force.iter().zip(p.torque.iter()).zip(p.inv_mass.iter()).zip(p.inv_inertia.iter()))
+            .enumerate()
+            .for_each(one);
+    }
+    let (bv, bx) = (bad_v.into_inner(), bad_x.into_inner());
+    (
+        (bv != usize::MAX).then_some(bv),
+        DriftReport { non_finite: (bx != usize::MAX).then_some(bx), moved_far: far.into_inner() },
+    )
+}
+
+/// q ← exp(ω Δt) q, renormalised only when it has drifted from unit length (a product of unit
+/// quaternions stays unit to rounding).
+#[inline(always)]
+fn rotate_orientation(q: [f64; 4], w: V3, dt: f64) -> [f64; 4] {
+    let r = quat_mul(quat_from_rotvec(scale(w, dt)), q);
+    let n2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+    if (n2 - 1.0).abs() > 1e-13 {
+        let inv = 1.0 / n2.sqrt();
+        [r[0] * inv, r[1] * inv, r[2] * inv, r[3] * inv]
+    } else {
+        r
+    }
 }

@@ -76,7 +76,9 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
     if failure.is_none() {
         writer.observe(&sim)?;
         while sim.step < scene.steps {
-            if let Err(e) = sim.step() {
+            // Run straight to the next step anything is written or reported at.
+            let next = writer.next_observation(sim.step).min(next_multiple(sim.step, every)).min(scene.steps);
+            if let Err(e) = sim.advance(next - sim.step) {
                 failure = Some(e);
                 break;
             }
@@ -119,4 +121,10 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
         None => Ok(summary),
         Some(e) => Err(e.into()),
     }
+}
+
+/// The smallest multiple of `every` (≥ 1) after `step`.
+pub(crate) fn next_multiple(step: u64, every: u64) -> u64 {
+    let every = every.max(1);
+    (step / every + 1) * every
 }

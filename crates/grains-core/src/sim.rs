@@ -3,7 +3,7 @@
 use crate::contact::{resolve, ContactInput, Models};
 use crate::error::PhysicsError;
 use crate::frame::Frame;
-use crate::integrate::{drift, kick};
+use crate::integrate::{drift, kick, kick_drift};
 use crate::math::{add, cross, dot, neg, norm, scale, sub, V3};
 use crate::neighbour::{parallel, NeighbourList};
 use crate::scene::{Integrator, Scene};
@@ -167,6 +167,35 @@ impl Simulation {
                 self.check_finite(bad, "velocity")?;
             }
         }
+        self.check_domain()
+    }
+
+    /// Advance `k` steps. The same numbers as `k` calls of [`Simulation::step`]; with symplectic Euler
+    /// the kick of each step and the drift of the next share one sweep over the particles, so use this
+    /// when nothing is observed between the steps.
+    pub fn advance(&mut self, k: u64) -> Result<(), PhysicsError> {
+        if k <= 1 || self.integrator != Integrator::SymplecticEuler {
+            for _ in 0..k {
+                self.step()?;
+            }
+            return Ok(());
+        }
+        let g = self.world.gravity;
+        let dt = self.dt;
+        self.drift(dt)?;
+        self.compute_forces()?;
+        for _ in 1..k {
+            self.check_domain()?;
+            let limit2 = self.list.rebuild_limit2();
+            let (bad_v, report) = kick_drift(&mut self.world.particles, g, dt, self.list.reference(), limit2);
+            self.check_finite(bad_v, "velocity")?;
+            self.step += 1;
+            self.moved_far |= report.moved_far;
+            self.check_finite(report.non_finite, "position")?;
+            self.compute_forces()?;
+        }
+        let bad = kick(&mut self.world.particles, g, dt, 1.0);
+        self.check_finite(bad, "velocity")?;
         self.check_domain()
     }
 

@@ -95,3 +95,23 @@ fn one_and_two_threads_write_identical_files() {
     }
     let _ = std::fs::remove_dir_all(&base);
 }
+
+#[test]
+fn advancing_many_steps_at_once_gives_the_numbers_of_single_steps() {
+    // Symplectic Euler fuses each kick with the next drift in `advance`; the arithmetic must not change.
+    let mut scene = box_scene();
+    scene.steps = 300;
+    let mut one = Simulation::new(&scene);
+    let mut many = one.clone();
+    one.compute_forces().unwrap();
+    many.compute_forces().unwrap();
+    for _ in 0..300 {
+        one.step().unwrap();
+    }
+    many.advance(120).unwrap();
+    many.advance(180).unwrap();
+    assert_eq!(one.step, many.step);
+    let (a, b) = (&one.world.particles, &many.world.particles);
+    assert!(a.position == b.position && a.velocity == b.velocity && a.angular_velocity == b.angular_velocity);
+    assert!(a.orientation == b.orientation && a.rotation == b.rotation);
+}

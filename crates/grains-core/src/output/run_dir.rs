@@ -156,6 +156,20 @@ impl RunWriter {
         })
     }
 
+    /// The first step after `step` at which [`RunWriter::observe`] writes anything.
+    pub fn next_observation(&self, step: u64) -> u64 {
+        use crate::run::next_multiple;
+        let s = &self.settings;
+        let mut next = next_multiple(step, s.output_frequency);
+        if self.motion.is_some() {
+            next = next.min(next_multiple(step, s.motion_every));
+        }
+        if self.stats.is_some() {
+            next = next.min(next_multiple(step, s.stats_every));
+        }
+        next
+    }
+
     /// Record the state after a step (call once for step 0 too).
     pub fn observe(&mut self, sim: &Simulation) -> Result<(), RunError> {
         let step = sim.step;
