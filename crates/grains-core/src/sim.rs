@@ -90,8 +90,12 @@ pub struct Simulation {
     /// The last drift moved some particle beyond half the skin.
     moved_far: bool,
     pair_force: Vec<V3>,
-    pair_torque_i: Vec<V3>,
     pair_torque_j: Vec<V3>,
+    /// Per particle: force, torque and contact count summed over its own row of the list (the pair
+    /// pass adds them up while it has the row at hand, so the gather reads only columns).
+    row_force: Vec<V3>,
+    row_torque: Vec<V3>,
+    row_count: Vec<u32>,
     pair_overlap: Vec<f64>,
     /// Tangential springs of particle–wall contacts, `n × max(walls, 1)`, m.
     wall_spring: Vec<V3>,
@@ -127,8 +131,10 @@ impl Simulation {
             forces_ready: false,
             moved_far: true,
             pair_force: Vec::new(),
-            pair_torque_i: Vec::new(),
             pair_torque_j: Vec::new(),
+            row_force: vec![[0.0; 3]; n],
+            row_torque: vec![[0.0; 3]; n],
+            row_count: vec![0; n],
             pair_overlap: Vec::new(),
             wall_spring: vec![[0.0; 3]; n * nw],
             wall_touch: vec![0; n],
@@ -252,7 +258,6 @@ impl Simulation {
             }
             let m = self.list.len();
             self.pair_force.resize(m, [0.0; 3]);
-            self.pair_torque_i.resize(m, [0.0; 3]);
             self.pair_torque_j.resize(m, [0.0; 3]);
             self.pair_overlap.resize(m, 0.0);
         }
@@ -286,16 +291,19 @@ impl Simulation {
             let out = PairOut {
                 spring: &mut self.list.spring,
                 force: &mut self.pair_force,
-                torque_i: &mut self.pair_torque_i,
                 torque_j: &mut self.pair_torque_j,
                 overlap: &mut self.pair_overlap,
+                row_force: &mut self.row_force,
+                row_torque: &mut self.row_torque,
+                row_count: &mut self.row_count,
             };
             pair_pass(&ctx, 0, n, out);
         }
 
         // Gather pass: per particle, sum its pairs in a fixed order, then its walls.
         let failed_wall = AtomicUsize::new(usize::MAX);
-        self.contacts_before.clone_from(&self.world.particles.n_contacts);
+        // Last step's counts move aside (no copy); the gather writes every particle's new count.
+        std::mem::swap(&mut self.contacts_before, &mut self.world.particles.n_contacts);
         {
             let p = &mut self.world.particles;
             let ctx = GatherCtx {
@@ -309,8 +317,10 @@ impl Simulation {
                 contacts_before: &self.contacts_before,
                 list: &self.list,
                 pair_force: &self.pair_force,
-                pair_torque_i: &self.pair_torque_i,
                 pair_torque_j: &self.pair_torque_j,
+                row_force: &self.row_force,
+                row_torque: &self.row_torque,
+                row_count: &self.row_count,
                 pair_overlap: &self.pair_overlap,
                 walls: &self.world.walls,
                 wall_material: &self.world.wall_material,
@@ -465,21 +475,43 @@ struct PairCtx<'a> {
 struct PairOut<'a> {
     spring: &'a mut [V3],
     force: &'a mut [V3],
-    torque_i: &'a mut [V3],
     torque_j: &'a mut [V3],
     overlap: &'a mut [f64],
+    /// Per row (particle) of the block.
+    row_force: &'a mut [V3],
+    row_torque: &'a mut [V3],
+    row_count: &'a mut [u32],
 }
 
 impl<'a> PairOut<'a> {
-    fn split_at(self, k: usize) -> (PairOut<'a>, PairOut<'a>) {
+    /// Split at pair slot `k`, which is the first pair of row `i` (relative to the block).
+    fn split_at(self, k: usize, i: usize) -> (PairOut<'a>, PairOut<'a>) {
         let (s0, s1) = self.spring.split_at_mut(k);
         let (f0, f1) = self.force.split_at_mut(k);
-        let (a0, a1) = self.torque_i.split_at_mut(k);
         let (b0, b1) = self.torque_j.split_at_mut(k);
         let (o0, o1) = self.overlap.split_at_mut(k);
+        let (rf0, rf1) = self.row_force.split_at_mut(i);
+        let (rt0, rt1) = self.row_torque.split_at_mut(i);
+        let (rc0, rc1) = self.row_count.split_at_mut(i);
         (
-            PairOut { spring: s0, force: f0, torque_i: a0, torque_j: b0, overlap: o0 },
-            PairOut { spring: s1, force: f1, torque_i: a1, torque_j: b1, overlap: o1 },
+            PairOut {
+                spring: s0,
+                force: f0,
+                torque_j: b0,
+                overlap: o0,
+                row_force: rf0,
+                row_torque: rt0,
+                row_count: rc0,
+            },
+            PairOut {
+                spring: s1,
+                force: f1,
+                torque_j: b1,
+                overlap: o1,
+                row_force: rf1,
+                row_torque: rt1,
+                row_count: rc1,
+            },
         )
     }
 }
@@ -491,13 +523,16 @@ const PAIR_BLOCK_ROWS: usize = 1024;
 fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
     if c.parallel && i1 - i0 > PAIR_BLOCK_ROWS {
         let mid = (i0 + i1) / 2;
-        let (left, right) = out.split_at((c.start[mid] - c.start[i0]) as usize);
+        let (left, right) = out.split_at((c.start[mid] - c.start[i0]) as usize, mid - i0);
         rayon::join(|| pair_pass(c, i0, mid, left), || pair_pass(c, mid, i1, right));
         return;
     }
     let base = c.start[i0] as usize;
     for i in i0..i1 {
         let (xi, ri) = (c.pos[i], c.rad[i]);
+        let mut f_row = [0.0; 3];
+        let mut t_row = [0.0; 3];
+        let mut n_row = 0u32;
         for k in c.start[i] as usize..c.start[i + 1] as usize {
             let j = c.second[k] as usize;
             let s = k - base;
@@ -510,13 +545,12 @@ fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
                 if out.overlap[s] != 0.0 {
                     out.spring[s] = [0.0; 3];
                     out.force[s] = [0.0; 3];
-                    out.torque_i[s] = [0.0; 3];
                     out.torque_j[s] = [0.0; 3];
                     out.overlap[s] = 0.0;
                 }
                 continue;
             }
-            touching_pair(
+            let ti = touching_pair(
                 c,
                 i,
                 j,
@@ -524,14 +558,22 @@ fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
                 d,
                 dist2,
                 &mut out.spring[s],
-                [&mut out.force[s], &mut out.torque_i[s], &mut out.torque_j[s]],
+                [&mut out.force[s], &mut out.torque_j[s]],
                 &mut out.overlap[s],
             );
+            f_row = add(f_row, out.force[s]);
+            t_row = add(t_row, ti);
+            n_row += 1;
         }
+        let r = i - i0;
+        out.row_force[r] = f_row;
+        out.row_torque[r] = t_row;
+        out.row_count[r] = n_row;
     }
 }
 
-/// One touching pair (i, j) at separation `d` = x_j − x_i (m), |d|² = `dist2`: contact law, torques.
+/// One touching pair (i, j) at separation `d` = x_j − x_i (m), |d|² = `dist2`: contact law; stores the
+/// force on i and the torque on j for the gather, returns the torque on i.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn touching_pair(
@@ -542,9 +584,9 @@ fn touching_pair(
     d: V3,
     dist2: f64,
     spring: &mut V3,
-    [f, ti, tj]: [&mut V3; 3],
+    [f, tj]: [&mut V3; 2],
     ov: &mut f64,
-) {
+) -> V3 {
     let (rad, omg) = (c.rad, c.omg);
     let cut = rad[i] + rad[j];
     let dist = dist2.sqrt();
@@ -571,9 +613,10 @@ fn touching_pair(
     let out = resolve(&input, spring, c.dt, c.models);
     *f = out.force;
     // Arms: r_i n from i to the contact point, −r_j n from j; force on j is −F_t.
-    *ti = add(scale(cross(n, out.tangential), rad[i]), out.rolling_torque);
     *tj = sub(scale(cross(n, out.tangential), rad[j]), out.rolling_torque);
     *ov = overlap;
+    // The torque on i, which the caller adds to i's row sum.
+    add(scale(cross(n, out.tangential), rad[i]), out.rolling_torque)
 }
 
 /// What the gather pass reads.
@@ -588,8 +631,10 @@ struct GatherCtx<'a> {
     contacts_before: &'a [u32],
     list: &'a NeighbourList,
     pair_force: &'a [V3],
-    pair_torque_i: &'a [V3],
     pair_torque_j: &'a [V3],
+    row_force: &'a [V3],
+    row_torque: &'a [V3],
+    row_count: &'a [u32],
     pair_overlap: &'a [f64],
     walls: &'a [crate::scene::Wall],
     wall_material: &'a [u32],
@@ -643,16 +688,10 @@ fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
     let (pf, pov) = (c.pair_force, c.pair_overlap);
     for i in i0..i1 {
         let s = i - i0;
-        let mut f = [0.0; 3];
-        let mut t = [0.0; 3];
-        let mut count = 0u32;
-        for k in l.start[i] as usize..l.start[i + 1] as usize {
-            if pov[k] > 0.0 {
-                f = add(f, pf[k]);
-                t = add(t, c.pair_torque_i[k]);
-                count += 1;
-            }
-        }
+        // This particle's row was summed by the pair pass, in the same order a loop here would take.
+        let mut f = c.row_force[i];
+        let mut t = c.row_torque[i];
+        let mut count = c.row_count[i];
         for &k in &l.col_pair[l.col_start[i] as usize..l.col_start[i + 1] as usize] {
             let k = k as usize;
             if pov[k] > 0.0 {
