@@ -82,6 +82,8 @@ pub struct RunWriter {
     walls: Vec<crate::frame::WallShape>,
     wall_region: Option<([f64; 3], [f64; 3])>,
     wall_file: String,
+    /// When the series files were last rewritten.
+    series_written: Option<std::time::Instant>,
 }
 
 fn io(what: String) -> impl FnOnce(std::io::Error) -> RunError {
@@ -153,6 +155,7 @@ impl RunWriter {
             walls: scene.wall_shapes(),
             wall_region: None,
             wall_file: String::new(),
+            series_written: None,
         })
     }
 
@@ -253,10 +256,12 @@ impl RunWriter {
                 self.wall_entries.push((time, self.wall_file.clone()));
             }
         }
-        // Keep the series files current so an interrupted run stays readable (often early, then every 10th).
-        let frames = self.vtk_entries.len().max(self.vtp_entries.len());
-        if frames <= 10 || frames % 10 == 0 {
+        // Keep the series files current so an interrupted run stays readable: after the first frame, then
+        // at most once a second (replacing a file costs a flush on ext4, so not at every frame).
+        let due = self.series_written.is_none_or(|t| t.elapsed().as_secs_f64() >= 1.0);
+        if due {
             self.write_series()?;
+            self.series_written = Some(std::time::Instant::now());
         }
         Ok(())
     }
