@@ -16,6 +16,11 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 type DriftItem<'a> = (usize, (((&'a mut V3, &'a mut V3), &'a mut [f64; 4]), (&'a V3, &'a V3)));
 /// Zipped per-particle fields of the kick: (index, ((velocity, ω), (((force, torque), 1/mass), 1/inertia))).
 type KickItem<'a> = (usize, ((&'a mut V3, &'a mut V3), (((&'a V3, &'a V3), &'a f64), &'a f64)));
+/// Zipped fields of the fused kick and drift: (index, ((((v, ω), (x, θ)), q), (((F, T), 1/m), 1/I))).
+type KickDriftItem<'a> = (
+    usize,
+    ((((&'a mut V3, &'a mut V3), (&'a mut V3, &'a mut V3)), &'a mut [f64; 4]), (((&'a V3, &'a V3), &'a f64), &'a f64)),
+);
 
 #[inline(always)]
 fn finite(v: V3) -> bool {
@@ -31,27 +36,78 @@ pub struct DriftReport {
     pub moved_far: bool,
 }
 
+/// v += (F/m + g) h, ω += T/I h for one particle (`h` in s).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn kick_one(v: &mut V3, w: &mut V3, f: V3, t: V3, inv_m: f64, inv_i: f64, g: V3, h: f64) {
+    *v = add(*v, scale(add(scale(f, inv_m), g), h));
+    *w = add(*w, scale(t, h * inv_i));
+}
+
+/// x += v Δt, θ += ω Δt, q ← exp(ω Δt) q for one particle.
+#[inline(always)]
+fn drift_one(x: &mut V3, th: &mut V3, q: &mut [f64; 4], v: V3, w: V3, dt: f64) {
+    *x = add(*x, scale(v, dt));
+    *th = add(*th, scale(w, dt));
+    *q = rotate_orientation(*q, w, dt);
+}
+
+/// Watches a sweep: the first non-finite value, and whether a position left its neighbour-list reference.
+struct Watch<'a> {
+    bad: AtomicUsize,
+    far: AtomicBool,
+    reference: Option<&'a [V3]>,
+    limit2: f64,
+}
+
+impl<'a> Watch<'a> {
+    fn new(n: usize, reference: &'a [V3], limit2: f64) -> Watch<'a> {
+        let ok = reference.len() == n;
+        Watch {
+            bad: AtomicUsize::new(usize::MAX),
+            far: AtomicBool::new(!ok),
+            reference: ok.then_some(reference),
+            limit2,
+        }
+    }
+
+    #[inline(always)]
+    fn value(&self, i: usize, v: V3) {
+        if !finite(v) {
+            self.bad.fetch_min(i, Ordering::Relaxed);
+        }
+    }
+
+    #[inline(always)]
+    fn position(&self, i: usize, x: V3) {
+        self.value(i, x);
+        if let Some(r) = self.reference {
+            let d = sub(x, r[i]);
+            if dot(d, d) > self.limit2 {
+                self.far.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+
+    fn first_bad(&self) -> Option<usize> {
+        let b = self.bad.load(Ordering::Relaxed);
+        (b != usize::MAX).then_some(b)
+    }
+
+    fn report(&self) -> DriftReport {
+        DriftReport { non_finite: self.first_bad(), moved_far: self.far.load(Ordering::Relaxed) }
+    }
+}
+
 /// Advance positions, rotation vectors and orientations by `dt` (s) with the current velocities, and
 /// report whether any particle is now farther than `√limit2` (m) from `reference` (the neighbour
 /// list's positions at its last build; an empty or mismatched slice reports `moved_far`).
 pub fn drift(p: &mut Particles, dt: f64, reference: &[V3], limit2: f64) -> DriftReport {
     let n = p.len();
-    let bad = AtomicUsize::new(usize::MAX);
-    let far = AtomicBool::new(reference.len() != n);
-    let check_far = reference.len() == n;
+    let watch = Watch::new(n, reference, limit2);
     let one = |(i, (((x, th), q), (v, w))): DriftItem| {
-        *x = add(*x, scale(*v, dt));
-        *th = add(*th, scale(*w, dt));
-        *q = rotate_orientation(*q, *w, dt);
-        if !finite(*x) {
-            bad.fetch_min(i, Ordering::Relaxed);
-        }
-        if check_far {
-            let d = sub(*x, reference[i]);
-            if dot(d, d) > limit2 {
-                far.store(true, Ordering::Relaxed);
-            }
-        }
+        drift_one(x, th, q, *v, *w, dt);
+        watch.position(i, *x);
     };
     if parallel(n) {
         p.position
@@ -70,8 +126,7 @@ pub fn drift(p: &mut Particles, dt: f64, reference: &[V3], limit2: f64) -> Drift
             .enumerate()
             .for_each(one);
     }
-    let b = bad.into_inner();
-    DriftReport { non_finite: (b != usize::MAX).then_some(b), moved_far: far.into_inner() }
+    watch.report()
 }
 
 /// Advance velocities by `fraction` × `dt` (s) from the stored contact force and torque plus gravity
@@ -79,13 +134,10 @@ pub fn drift(p: &mut Particles, dt: f64, reference: &[V3], limit2: f64) -> Drift
 pub fn kick(p: &mut Particles, g: V3, dt: f64, fraction: f64) -> Option<usize> {
     let h = dt * fraction;
     let n = p.len();
-    let bad = AtomicUsize::new(usize::MAX);
+    let watch = Watch::new(n, &[], 0.0);
     let one = |(i, ((v, w), (((f, t), inv_m), inv_i))): KickItem| {
-        *v = add(*v, scale(add(scale(*f, *inv_m), g), h));
-        *w = add(*w, scale(*t, h * inv_i));
-        if !finite(*v) {
-            bad.fetch_min(i, Ordering::Relaxed);
-        }
+        kick_one(v, w, *f, *t, *inv_m, *inv_i, g, h);
+        watch.value(i, *v);
     };
     if parallel(n) {
         p.velocity
@@ -102,8 +154,7 @@ pub fn kick(p: &mut Particles, g: V3, dt: f64, fraction: f64) -> Option<usize> {
             .enumerate()
             .for_each(one);
     }
-    let b = bad.into_inner();
-    (b != usize::MAX).then_some(b)
+    watch.first_bad()
 }
 
 /// Symplectic Euler's kick of one step and drift of the next in one sweep: v += (F/m + g) Δt,
@@ -112,35 +163,13 @@ pub fn kick(p: &mut Particles, g: V3, dt: f64, fraction: f64) -> Option<usize> {
 /// Returns the first particle with a non-finite velocity and the drift's report.
 pub fn kick_drift(p: &mut Particles, g: V3, dt: f64, reference: &[V3], limit2: f64) -> (Option<usize>, DriftReport) {
     let n = p.len();
-    let bad_v = AtomicUsize::new(usize::MAX);
-    let bad_x = AtomicUsize::new(usize::MAX);
-    let far = AtomicBool::new(reference.len() != n);
-    let check_far = reference.len() == n;
-    type Item<'a> = (
-        usize,
-        (
-            (((&'a mut V3, &'a mut V3), (&'a mut V3, &'a mut V3)), &'a mut [f64; 4]),
-            (((&'a V3, &'a V3), &'a f64), &'a f64),
-        ),
-    );
-    let one = |(i, ((((v, w), (x, th)), q), (((f, t), inv_m), inv_i))): Item| {
-        *v = add(*v, scale(add(scale(*f, *inv_m), g), dt));
-        *w = add(*w, scale(*t, dt * inv_i));
-        if !finite(*v) {
-            bad_v.fetch_min(i, Ordering::Relaxed);
-        }
-        *x = add(*x, scale(*v, dt));
-        *th = add(*th, scale(*w, dt));
-        *q = rotate_orientation(*q, *w, dt);
-        if !finite(*x) {
-            bad_x.fetch_min(i, Ordering::Relaxed);
-        }
-        if check_far {
-            let d = sub(*x, reference[i]);
-            if dot(d, d) > limit2 {
-                far.store(true, Ordering::Relaxed);
-            }
-        }
+    let velocities = Watch::new(n, &[], 0.0);
+    let positions = Watch::new(n, reference, limit2);
+    let one = |(i, ((((v, w), (x, th)), q), (((f, t), inv_m), inv_i))): KickDriftItem| {
+        kick_one(v, w, *f, *t, *inv_m, *inv_i, g, dt);
+        velocities.value(i, *v);
+        drift_one(x, th, q, *v, *w, dt);
+        positions.position(i, *x);
     };
     if parallel(n) {
         p.velocity
@@ -161,11 +190,7 @@ pub fn kick_drift(p: &mut Particles, g: V3, dt: f64, reference: &[V3], limit2: f
             .enumerate()
             .for_each(one);
     }
-    let (bv, bx) = (bad_v.into_inner(), bad_x.into_inner());
-    (
-        (bv != usize::MAX).then_some(bv),
-        DriftReport { non_finite: (bx != usize::MAX).then_some(bx), moved_far: far.into_inner() },
-    )
+    (velocities.first_bad(), positions.report())
 }
 
 /// q ← exp(ω Δt) q, renormalised only when it has drifted from unit length (a product of unit

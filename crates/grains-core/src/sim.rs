@@ -267,26 +267,35 @@ impl Simulation {
         let max_overlap = self.max_overlap;
         let failed_pair = AtomicUsize::new(usize::MAX);
         let n = p.len();
+        // Both passes read the same state; the particle arrays they write are other fields.
+        macro_rules! force_state {
+            ($p:expr) => {
+                ForceState {
+                    pos: &$p.position,
+                    vel: &$p.velocity,
+                    omg: &$p.angular_velocity,
+                    rad: &$p.radius,
+                    mass: &$p.mass,
+                    inertia: &$p.inertia,
+                    mat: &$p.material,
+                    table,
+                    dt,
+                    models,
+                    max_overlap,
+                    parallel: parallel(n),
+                }
+            };
+        }
 
         // Pair pass: every pair of the Verlet list, independently, by blocks of rows.
         {
+            let state = force_state!(p);
             let ctx = PairCtx {
-                pos: &p.position,
-                vel: &p.velocity,
-                omg: &p.angular_velocity,
-                rad: &p.radius,
-                mass: &p.mass,
-                inertia: &p.inertia,
-                mat: &p.material,
+                s: &state,
                 contacts: &p.n_contacts,
                 start: &self.list.start,
                 second: &self.list.second,
-                table,
-                dt,
-                models,
-                max_overlap,
                 failed: &failed_pair,
-                parallel: parallel(n),
             };
             let out = PairOut {
                 spring: &mut self.list.spring,
@@ -306,14 +315,9 @@ impl Simulation {
         std::mem::swap(&mut self.contacts_before, &mut self.world.particles.n_contacts);
         {
             let p = &mut self.world.particles;
+            let state = force_state!(p);
             let ctx = GatherCtx {
-                pos: &p.position,
-                vel: &p.velocity,
-                omg: &p.angular_velocity,
-                rad: &p.radius,
-                mass: &p.mass,
-                inertia: &p.inertia,
-                mat: &p.material,
+                s: &state,
                 contacts_before: &self.contacts_before,
                 list: &self.list,
                 pair_force: &self.pair_force,
@@ -326,12 +330,7 @@ impl Simulation {
                 wall_material: &self.world.wall_material,
                 wall_start: &self.wall_start,
                 wall_near: &self.wall_near,
-                table,
-                dt,
-                models,
-                max_overlap,
                 failed: &failed_wall,
-                parallel: parallel(n),
             };
             let out = GatherOut {
                 force: &mut p.force,
@@ -451,8 +450,8 @@ impl Simulation {
     }
 }
 
-/// What the pair pass reads: particle state, the list, parameters.
-struct PairCtx<'a> {
+/// What both force passes read: particle state and the contact law.
+struct ForceState<'a> {
     pos: &'a [V3],
     vel: &'a [V3],
     omg: &'a [V3],
@@ -460,15 +459,20 @@ struct PairCtx<'a> {
     mass: &'a [f64],
     inertia: &'a [f64],
     mat: &'a [u32],
-    contacts: &'a [u32],
-    start: &'a [u32],
-    second: &'a [u32],
     table: &'a crate::world::PairTable,
     dt: f64,
     models: Models,
     max_overlap: f64,
-    failed: &'a AtomicUsize,
     parallel: bool,
+}
+
+/// What the pair pass reads besides the state: last step's contact counts and the list.
+struct PairCtx<'a> {
+    s: &'a ForceState<'a>,
+    contacts: &'a [u32],
+    start: &'a [u32],
+    second: &'a [u32],
+    failed: &'a AtomicUsize,
 }
 
 /// What the pair pass writes, for the pairs of a block of rows.
@@ -521,7 +525,7 @@ const PAIR_BLOCK_ROWS: usize = 1024;
 
 /// Pairs of rows `i0..i1`, whose slots are `out` (slot 0 = pair `start[i0]`); halves run in parallel.
 fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
-    if c.parallel && i1 - i0 > PAIR_BLOCK_ROWS {
+    if c.s.parallel && i1 - i0 > PAIR_BLOCK_ROWS {
         let mid = (i0 + i1) / 2;
         let (left, right) = out.split_at((c.start[mid] - c.start[i0]) as usize, mid - i0);
         rayon::join(|| pair_pass(c, i0, mid, left), || pair_pass(c, mid, i1, right));
@@ -529,15 +533,15 @@ fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
     }
     let base = c.start[i0] as usize;
     for i in i0..i1 {
-        let (xi, ri) = (c.pos[i], c.rad[i]);
+        let (xi, ri) = (c.s.pos[i], c.s.rad[i]);
         let mut f_row = [0.0; 3];
         let mut t_row = [0.0; 3];
         let mut n_row = 0u32;
         for k in c.start[i] as usize..c.start[i + 1] as usize {
             let j = c.second[k] as usize;
             let s = k - base;
-            let d = sub(c.pos[j], xi);
-            let cut = ri + c.rad[j];
+            let d = sub(c.s.pos[j], xi);
+            let cut = ri + c.s.rad[j];
             let dist2 = dot(d, d);
             if dist2 >= cut * cut {
                 // Separated: drop the contact's history (only the slots of a contact that just ended hold
@@ -587,30 +591,30 @@ fn touching_pair(
     [f, tj]: [&mut V3; 2],
     ov: &mut f64,
 ) -> V3 {
-    let (rad, omg) = (c.rad, c.omg);
+    let (rad, omg) = (c.s.rad, c.s.omg);
     let cut = rad[i] + rad[j];
     let dist = dist2.sqrt();
     let n = if dist > 0.0 { scale(d, 1.0 / dist) } else { [1.0, 0.0, 0.0] };
     let overlap = cut - dist;
-    if overlap > c.max_overlap * rad[i].min(rad[j]) {
+    if overlap > c.s.max_overlap * rad[i].min(rad[j]) {
         c.failed.fetch_min(k, Ordering::Relaxed);
     }
     // The rolling torque of each contact may stop at most its share of the relative rotation (shared by
     // the contacts of the last step), so several contacts together never reverse it.
-    let share = |i: usize| c.inertia[i] / c.contacts[i].max(1) as f64;
+    let share = |i: usize| c.s.inertia[i] / c.contacts[i].max(1) as f64;
     let spin = add(scale(omg[i], rad[i]), scale(omg[j], rad[j]));
-    let v_r = add(sub(c.vel[i], c.vel[j]), cross(spin, n));
+    let v_r = add(sub(c.s.vel[i], c.s.vel[j]), cross(spin, n));
     let input = ContactInput {
         normal: n,
         overlap,
         relative_velocity: v_r,
         relative_angular_velocity: sub(omg[i], omg[j]),
-        effective_mass: effective_mass(c.mass[i], c.mass[j]),
+        effective_mass: effective_mass(c.s.mass[i], c.s.mass[j]),
         effective_radius: effective_radius(rad[i], rad[j]),
         effective_inertia: effective_mass(share(i), share(j)),
-        params: c.table.get(c.mat[i], c.mat[j]),
+        params: c.s.table.get(c.s.mat[i], c.s.mat[j]),
     };
-    let out = resolve(&input, spring, c.dt, c.models);
+    let out = resolve(&input, spring, c.s.dt, c.s.models);
     *f = out.force;
     // Arms: r_i n from i to the contact point, −r_j n from j; force on j is −F_t.
     *tj = sub(scale(cross(n, out.tangential), rad[j]), out.rolling_torque);
@@ -619,15 +623,9 @@ fn touching_pair(
     add(scale(cross(n, out.tangential), rad[i]), out.rolling_torque)
 }
 
-/// What the gather pass reads.
+/// What the gather pass reads besides the state: the pair results and the walls.
 struct GatherCtx<'a> {
-    pos: &'a [V3],
-    vel: &'a [V3],
-    omg: &'a [V3],
-    rad: &'a [f64],
-    mass: &'a [f64],
-    inertia: &'a [f64],
-    mat: &'a [u32],
+    s: &'a ForceState<'a>,
     contacts_before: &'a [u32],
     list: &'a NeighbourList,
     pair_force: &'a [V3],
@@ -640,12 +638,7 @@ struct GatherCtx<'a> {
     wall_material: &'a [u32],
     wall_start: &'a [u32],
     wall_near: &'a [u32],
-    table: &'a crate::world::PairTable,
-    dt: f64,
-    models: Models,
-    max_overlap: f64,
     failed: &'a AtomicUsize,
-    parallel: bool,
 }
 
 /// What the gather pass writes, for a block of particles.
@@ -678,7 +671,7 @@ impl<'a> GatherOut<'a> {
 /// then its column), then resolve its wall contacts; halves run in parallel.
 fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
     let nw = c.walls.len().max(1);
-    if c.parallel && i1 - i0 > PAIR_BLOCK_ROWS {
+    if c.s.parallel && i1 - i0 > PAIR_BLOCK_ROWS {
         let mid = (i0 + i1) / 2;
         let (left, right) = out.split_at(mid - i0, nw);
         rayon::join(|| gather_pass(c, i0, mid, left), || gather_pass(c, mid, i1, right));
@@ -706,13 +699,13 @@ fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
             let w = w as usize;
             let wall = &c.walls[w];
             let spring = &mut out.wall_spring[s * nw + w];
-            let r = c.rad[i];
-            let overlap = r - dot(sub(c.pos[i], wall.point), wall.normal);
+            let r = c.s.rad[i];
+            let overlap = r - dot(sub(c.s.pos[i], wall.point), wall.normal);
             if overlap <= 0.0 {
                 *spring = [0.0; 3];
                 continue;
             }
-            if overlap > c.max_overlap * r {
+            if overlap > c.s.max_overlap * r {
                 c.failed.fetch_min(i * nw + w, Ordering::Relaxed);
             }
             // n from the sphere centre to the wall; the wall is a partner of infinite mass.
@@ -720,14 +713,14 @@ fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
             let input = ContactInput {
                 normal: n,
                 overlap,
-                relative_velocity: add(c.vel[i], cross(scale(c.omg[i], r), n)),
-                relative_angular_velocity: c.omg[i],
-                effective_mass: c.mass[i],
+                relative_velocity: add(c.s.vel[i], cross(scale(c.s.omg[i], r), n)),
+                relative_angular_velocity: c.s.omg[i],
+                effective_mass: c.s.mass[i],
                 effective_radius: r,
-                effective_inertia: c.inertia[i] / c.contacts_before[i].max(1) as f64,
-                params: c.table.get(c.mat[i], c.wall_material[w]),
+                effective_inertia: c.s.inertia[i] / c.contacts_before[i].max(1) as f64,
+                params: c.s.table.get(c.s.mat[i], c.wall_material[w]),
             };
-            let res = resolve(&input, spring, c.dt, c.models);
+            let res = resolve(&input, spring, c.s.dt, c.s.models);
             f = add(f, res.force);
             t = add(t, add(scale(cross(n, res.tangential), r), res.rolling_torque));
             count += 1;
