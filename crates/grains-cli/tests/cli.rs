@@ -210,3 +210,42 @@ fn physics_failures_stop_with_the_step_the_particle_and_the_cause() {
         err.split("at step ").nth(1).and_then(|s| s.split(' ').next()).and_then(|s| s.parse().ok()).unwrap();
     assert!((14972..=14978).contains(&step) && err.contains("particle lost"), "{err}");
 }
+
+#[test]
+fn an_interrupted_run_leaves_only_whole_readable_files() {
+    // Kill a run part-way: every frame its series lists must exist and read back whole, and no
+    // temporary file may pass for a real one.
+    let d = temp("killed");
+    let scene = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/box_settle.toml"))
+        .unwrap()
+        .replace("output_frequency = 500", "output_frequency = 50");
+    std::fs::write(d.join("box.toml"), scene).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_grains"))
+        .args(["run", "box.toml"])
+        .current_dir(&d)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let pvd = d.join("box/particles.pvd");
+    let t0 = std::time::Instant::now();
+    while !pvd.exists() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    child.kill().unwrap();
+    let _ = child.wait();
+    let run = grains_post::RunDir::open(&d.join("box")).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!run.frames.is_empty());
+    for (k, entry) in run.frames.iter().enumerate() {
+        let frame = run.read_frame(k).unwrap_or_else(|e| panic!("frame {k}: {e}"));
+        assert_eq!(frame.len(), 1000, "{}", entry.path.display());
+        // Frame k is step 50 k: its time is 50 k Δt (Δt = 2e-5 s).
+        assert!((frame.time - k as f64 * 50.0 * 2e-5).abs() < 1e-12);
+    }
+    for name in ["motion_data.txt", "stats.csv"] {
+        // Files still being written exist only under their temporary names.
+        assert!(!d.join("box").join(name).exists(), "{name} visible before the run ended");
+        assert!(d.join("box").join(format!(".{name}.tmp")).exists(), "{name} is not being written");
+    }
+}
