@@ -12,15 +12,28 @@ use crate::world::Particles;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-/// Zipped per-particle fields of the drift: (index, (((position, rotation), orientation), (velocity, ω))).
-type DriftItem<'a> = (usize, (((&'a mut V3, &'a mut V3), &'a mut [f64; 4]), (&'a V3, &'a V3)));
-/// Zipped per-particle fields of the kick: (index, ((velocity, ω), (((force, torque), 1/mass), 1/inertia))).
-type KickItem<'a> = (usize, ((&'a mut V3, &'a mut V3), (((&'a V3, &'a V3), &'a f64), &'a f64)));
-/// Zipped fields of the fused kick and drift: (index, ((((v, ω), (x, θ)), q), (((F, T), 1/m), 1/I))).
-type KickDriftItem<'a> = (
-    usize,
-    ((((&'a mut V3, &'a mut V3), (&'a mut V3, &'a mut V3)), &'a mut [f64; 4]), (((&'a V3, &'a V3), &'a f64), &'a f64)),
-);
+/// Per-particle fields of the drift: (index, (position, rotation, orientation, velocity, ω)).
+type DriftItem<'a> = (usize, (&'a mut V3, &'a mut V3, &'a mut [f64; 4], &'a V3, &'a V3));
+/// Per-particle fields of the kick: (index, (velocity, ω, force, torque, 1/mass, 1/inertia)).
+type KickItem<'a> = (usize, (&'a mut V3, &'a mut V3, &'a V3, &'a V3, &'a f64, &'a f64));
+/// Per-particle fields of the fused kick and drift: (index, (v, ω, x, θ, q, F, T, 1/m, 1/I)).
+type KickDriftItem<'a> =
+    (usize, (&'a mut V3, &'a mut V3, &'a mut V3, &'a mut V3, &'a mut [f64; 4], &'a V3, &'a V3, &'a f64, &'a f64));
+
+/// Apply `$one` to every particle: `$one((i, (fields…)))` with the `mut` fields borrowed mutably and
+/// the `ref` ones shared, in parallel (rayon's tuple zip) when [`parallel`] says so, else in order.
+macro_rules! sweep {
+    ($n:expr, $one:expr; mut $($m:expr),+; ref $($r:expr),+) => {{
+        let one = $one;
+        if parallel($n) {
+            ($($m.par_iter_mut(),)+ $($r.par_iter(),)+).into_par_iter().enumerate().for_each(one);
+        } else {
+            for i in 0..$n {
+                one((i, ($(&mut $m[i],)+ $(&$r[i],)+)));
+            }
+        }
+    }};
+}
 
 #[inline(always)]
 fn finite(v: V3) -> bool {
@@ -105,27 +118,10 @@ impl<'a> Watch<'a> {
 pub fn drift(p: &mut Particles, dt: f64, reference: &[V3], limit2: f64) -> DriftReport {
     let n = p.len();
     let watch = Watch::new(n, reference, limit2);
-    let one = |(i, (((x, th), q), (v, w))): DriftItem| {
+    sweep!(n, |(i, (x, th, q, v, w)): DriftItem| {
         drift_one(x, th, q, *v, *w, dt);
         watch.position(i, *x);
-    };
-    if parallel(n) {
-        p.position
-            .par_iter_mut()
-            .zip(p.rotation.par_iter_mut())
-            .zip(p.orientation.par_iter_mut())
-            .zip(p.velocity.par_iter().zip(p.angular_velocity.par_iter()))
-            .enumerate()
-            .for_each(one);
-    } else {
-        p.position
-            .iter_mut()
-            .zip(p.rotation.iter_mut())
-            .zip(p.orientation.iter_mut())
-            .zip(p.velocity.iter().zip(p.angular_velocity.iter()))
-            .enumerate()
-            .for_each(one);
-    }
+    }; mut p.position, p.rotation, p.orientation; ref p.velocity, p.angular_velocity);
     watch.report()
 }
 
@@ -135,25 +131,10 @@ pub fn kick(p: &mut Particles, g: V3, dt: f64, fraction: f64) -> Option<usize> {
     let h = dt * fraction;
     let n = p.len();
     let watch = Watch::new(n, &[], 0.0);
-    let one = |(i, ((v, w), (((f, t), inv_m), inv_i))): KickItem| {
+    sweep!(n, |(i, (v, w, f, t, inv_m, inv_i)): KickItem| {
         kick_one(v, w, *f, *t, *inv_m, *inv_i, g, h);
         watch.value(i, *v);
-    };
-    if parallel(n) {
-        p.velocity
-            .par_iter_mut()
-            .zip(p.angular_velocity.par_iter_mut())
-            .zip(p.force.par_iter().zip(p.torque.par_iter()).zip(p.inv_mass.par_iter()).zip(p.inv_inertia.par_iter()))
-            .enumerate()
-            .for_each(one);
-    } else {
-        p.velocity
-            .iter_mut()
-            .zip(p.angular_velocity.iter_mut())
-            .zip(p.force.iter().zip(p.torque.iter()).zip(p.inv_mass.iter()).zip(p.inv_inertia.iter()))
-            .enumerate()
-            .for_each(one);
-    }
+    }; mut p.velocity, p.angular_velocity; ref p.force, p.torque, p.inv_mass, p.inv_inertia);
     watch.first_bad()
 }
 
@@ -165,31 +146,13 @@ pub fn kick_drift(p: &mut Particles, g: V3, dt: f64, reference: &[V3], limit2: f
     let n = p.len();
     let velocities = Watch::new(n, &[], 0.0);
     let positions = Watch::new(n, reference, limit2);
-    let one = |(i, ((((v, w), (x, th)), q), (((f, t), inv_m), inv_i))): KickDriftItem| {
+    sweep!(n, |(i, (v, w, x, th, q, f, t, inv_m, inv_i)): KickDriftItem| {
         kick_one(v, w, *f, *t, *inv_m, *inv_i, g, dt);
         velocities.value(i, *v);
         drift_one(x, th, q, *v, *w, dt);
         positions.position(i, *x);
-    };
-    if parallel(n) {
-        p.velocity
-            .par_iter_mut()
-            .zip(p.angular_velocity.par_iter_mut())
-            .zip(p.position.par_iter_mut().zip(p.rotation.par_iter_mut()))
-            .zip(p.orientation.par_iter_mut())
-            .zip(p.force.par_iter().zip(p.torque.par_iter()).zip(p.inv_mass.par_iter()).zip(p.inv_inertia.par_iter()))
-            .enumerate()
-            .for_each(one);
-    } else {
-        p.velocity
-            .iter_mut()
-            .zip(p.angular_velocity.iter_mut())
-            .zip(p.position.iter_mut().zip(p.rotation.iter_mut()))
-            .zip(p.orientation.iter_mut())
-            .zip(p.force.iter().zip(p.torque.iter()).zip(p.inv_mass.iter()).zip(p.inv_inertia.iter()))
-            .enumerate()
-            .for_each(one);
-    }
+    }; mut p.velocity, p.angular_velocity, p.position, p.rotation, p.orientation;
+       ref p.force, p.torque, p.inv_mass, p.inv_inertia);
     (velocities.first_bad(), positions.report())
 }
 
