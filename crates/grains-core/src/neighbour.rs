@@ -28,6 +28,7 @@ pub struct CellGrid {
     cell_start: Vec<u32>,
     items: Vec<u32>,
     cell_of: Vec<u32>,
+    cursor: Vec<u32>,
 }
 
 impl CellGrid {
@@ -75,10 +76,11 @@ impl CellGrid {
         }
         self.items.clear();
         self.items.resize(n, 0);
-        // Fill with a running cursor per cell; reuse the start array shifted by one.
-        let mut cursor: Vec<u32> = self.cell_start[..ncell].to_vec();
+        // Fill with a running cursor per cell.
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.cell_start[..ncell]);
         for (i, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut cursor[c as usize];
+            let slot = &mut self.cursor[c as usize];
             self.items[*slot as usize] = i as u32;
             *slot += 1;
         }
@@ -165,6 +167,8 @@ pub struct NeighbourList {
     pub builds: u64,
     grid: CellGrid,
     counts: Vec<u32>,
+    new_start: Vec<u32>,
+    cursor: Vec<u32>,
     new_second: Vec<u32>,
     new_spring: Vec<V3>,
 }
@@ -224,12 +228,12 @@ impl NeighbourList {
         } else {
             self.counts.iter_mut().enumerate().for_each(count);
         }
-        let mut new_start = Vec::with_capacity(n + 1);
-        new_start.push(0u32);
+        self.new_start.clear();
+        self.new_start.push(0u32);
         let mut total = 0u32;
         for &c in &self.counts {
             total += c;
-            new_start.push(total);
+            self.new_start.push(total);
         }
         // Pass 2: fill rows (sorted), carrying springs over from the old rows.
         self.new_second.clear();
@@ -263,26 +267,10 @@ impl NeighbourList {
                 }
             }
         };
-        {
-            // Split the flat arrays into rows.
-            let mut rows: Vec<(usize, &mut [u32], &mut [V3])> = Vec::with_capacity(n);
-            let (mut rest_s, mut rest_p) = (&mut self.new_second[..], &mut self.new_spring[..]);
-            for (i, &c) in self.counts.iter().enumerate() {
-                let (a, b) = std::mem::take(&mut rest_s).split_at_mut(c as usize);
-                let (pa, pb) = std::mem::take(&mut rest_p).split_at_mut(c as usize);
-                rows.push((i, a, pa));
-                rest_s = b;
-                rest_p = pb;
-            }
-            if parallel(n) {
-                rows.into_par_iter().for_each(|(i, r, s)| fill(i, r, s));
-            } else {
-                rows.into_iter().for_each(|(i, r, s)| fill(i, r, s));
-            }
-        }
+        fill_rows(&self.new_start, 0, n, &mut self.new_second, &mut self.new_spring, parallel(n), &fill);
         std::mem::swap(&mut self.second, &mut self.new_second);
         std::mem::swap(&mut self.spring, &mut self.new_spring);
-        self.start = new_start;
+        std::mem::swap(&mut self.start, &mut self.new_start);
         self.first.clear();
         for i in 0..n {
             let c = self.counts[i] as usize;
@@ -299,15 +287,42 @@ impl NeighbourList {
         }
         self.col_pair.clear();
         self.col_pair.resize(self.second.len(), 0);
-        let mut cursor: Vec<u32> = self.col_start[..n].to_vec();
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.col_start[..n]);
         for (k, &j) in self.second.iter().enumerate() {
-            let slot = &mut cursor[j as usize];
+            let slot = &mut self.cursor[j as usize];
             self.col_pair[*slot as usize] = k as u32;
             *slot += 1;
         }
         self.reference.clear();
         self.reference.extend_from_slice(pos);
         self.builds += 1;
+    }
+}
+
+/// Run `fill(i, row, springs)` for rows `i0..i1`, whose slots start at `start[i0]` in `second` and
+/// `springs`; halves run in parallel (no per-build list of row slices).
+fn fill_rows<F: Fn(usize, &mut [u32], &mut [V3]) + Sync>(
+    start: &[u32],
+    i0: usize,
+    i1: usize,
+    second: &mut [u32],
+    springs: &mut [V3],
+    parallel: bool,
+    fill: &F,
+) {
+    if parallel && i1 - i0 > 1024 {
+        let mid = (i0 + i1) / 2;
+        let k = (start[mid] - start[i0]) as usize;
+        let (s0, s1) = second.split_at_mut(k);
+        let (p0, p1) = springs.split_at_mut(k);
+        rayon::join(|| fill_rows(start, i0, mid, s0, p0, true, fill), || fill_rows(start, mid, i1, s1, p1, true, fill));
+        return;
+    }
+    let base = start[i0] as usize;
+    for i in i0..i1 {
+        let (a, b) = (start[i] as usize - base, start[i + 1] as usize - base);
+        fill(i, &mut second[a..b], &mut springs[a..b]);
     }
 }
 
