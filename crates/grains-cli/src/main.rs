@@ -24,7 +24,7 @@ enum Command {
     /// Run a scene (the built-in tutorial case when no file is given) into a run folder.
     Run(RunArgs),
     /// Print every scene-file key with its unit (`grains help scene` shows the same).
-    #[command(long_about = grains_core::scene::SCENE_HELP)]
+    #[command(long_about = grains_core::scene::scene_help())]
     Scene,
     /// Write ParaView's view script DIR/view.py for a run folder.
     Paraview(grains_post::paraview::ParaviewArgs),
@@ -180,7 +180,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Run(a) => return run(a),
         Command::Scene => {
-            print!("{}", grains_core::scene::SCENE_HELP);
+            print!("{}", grains_core::scene::scene_help());
             Ok(())
         }
         Command::Paraview(a) => grains_post::paraview::run(a),

@@ -6,19 +6,19 @@
 //! Each pass is one sweep over the particles; finiteness and the neighbour-list displacement check
 //! are folded into it rather than costing sweeps of their own.
 
-use crate::math::{add, dot, quat_from_rotvec, quat_mul, scale, sub, V3};
+use crate::math::{quat_from_rotvec, DQuat, V3};
 use crate::neighbour::parallel;
 use crate::world::Particles;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Per-particle fields of the drift: (index, (position, rotation, orientation, velocity, ω)).
-type DriftItem<'a> = (usize, (&'a mut V3, &'a mut V3, &'a mut [f64; 4], &'a V3, &'a V3));
+type DriftItem<'a> = (usize, (&'a mut V3, &'a mut V3, &'a mut DQuat, &'a V3, &'a V3));
 /// Per-particle fields of the kick: (index, (velocity, ω, force, torque, 1/mass, 1/inertia)).
 type KickItem<'a> = (usize, (&'a mut V3, &'a mut V3, &'a V3, &'a V3, &'a f64, &'a f64));
 /// Per-particle fields of the fused kick and drift: (index, (v, ω, x, θ, q, F, T, 1/m, 1/I)).
 type KickDriftItem<'a> =
-    (usize, (&'a mut V3, &'a mut V3, &'a mut V3, &'a mut V3, &'a mut [f64; 4], &'a V3, &'a V3, &'a f64, &'a f64));
+    (usize, (&'a mut V3, &'a mut V3, &'a mut V3, &'a mut V3, &'a mut DQuat, &'a V3, &'a V3, &'a f64, &'a f64));
 
 /// Apply `$one` to every particle: `$one((i, (fields…)))` with the `mut` fields borrowed mutably and
 /// the `ref` ones shared, in parallel (rayon's tuple zip) when [`parallel`] says so, else in order.
@@ -37,7 +37,7 @@ macro_rules! sweep {
 
 #[inline(always)]
 fn finite(v: V3) -> bool {
-    v[0].is_finite() && v[1].is_finite() && v[2].is_finite()
+    v.is_finite()
 }
 
 /// What a drift found.
@@ -49,19 +49,23 @@ pub struct DriftReport {
     pub moved_far: bool,
 }
 
-/// v += (F/m + g) h, ω += T/I h for one particle (`h` in s).
+/// v += (F/m + g) h, ω += T/I h for one particle (`h` in s); a fixed particle (1/m = 0) keeps its
+/// velocity and feels no gravity.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn kick_one(v: &mut V3, w: &mut V3, f: V3, t: V3, inv_m: f64, inv_i: f64, g: V3, h: f64) {
-    *v = add(*v, scale(add(scale(f, inv_m), g), h));
-    *w = add(*w, scale(t, h * inv_i));
+    if inv_m == 0.0 {
+        return;
+    }
+    *v += (f * inv_m + g) * h;
+    *w += t * (h * inv_i);
 }
 
 /// x += v Δt, θ += ω Δt, q ← exp(ω Δt) q for one particle.
 #[inline(always)]
-fn drift_one(x: &mut V3, th: &mut V3, q: &mut [f64; 4], v: V3, w: V3, dt: f64) {
-    *x = add(*x, scale(v, dt));
-    *th = add(*th, scale(w, dt));
+fn drift_one(x: &mut V3, th: &mut V3, q: &mut DQuat, v: V3, w: V3, dt: f64) {
+    *x += v * dt;
+    *th += w * dt;
     *q = rotate_orientation(*q, w, dt);
 }
 
@@ -95,8 +99,7 @@ impl<'a> Watch<'a> {
     fn position(&self, i: usize, x: V3) {
         self.value(i, x);
         if let Some(r) = self.reference {
-            let d = sub(x, r[i]);
-            if dot(d, d) > self.limit2 {
+            if (x - r[i]).length_squared() > self.limit2 {
                 self.far.store(true, Ordering::Relaxed);
             }
         }
@@ -159,12 +162,10 @@ pub fn kick_drift(p: &mut Particles, g: V3, dt: f64, reference: &[V3], limit2: f
 /// q ← exp(ω Δt) q, renormalised only when it has drifted from unit length (a product of unit
 /// quaternions stays unit to rounding).
 #[inline(always)]
-fn rotate_orientation(q: [f64; 4], w: V3, dt: f64) -> [f64; 4] {
-    let r = quat_mul(quat_from_rotvec(scale(w, dt)), q);
-    let n2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
-    if (n2 - 1.0).abs() > 1e-13 {
-        let inv = 1.0 / n2.sqrt();
-        [r[0] * inv, r[1] * inv, r[2] * inv, r[3] * inv]
+fn rotate_orientation(q: DQuat, w: V3, dt: f64) -> DQuat {
+    let r = quat_from_rotvec(w * dt) * q;
+    if (r.length_squared() - 1.0).abs() > 1e-13 {
+        r.normalize()
     } else {
         r
     }

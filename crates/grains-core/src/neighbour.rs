@@ -6,7 +6,8 @@
 //! across rebuilds, by merging old and new rows) for as long as a pair stays in the list. A pair that
 //! separates has its spring zeroed by the force pass, which is the same as dropping it.
 
-use crate::math::{dot, sub, V3};
+use crate::contact::Aux;
+use crate::math::V3;
 use rayon::prelude::*;
 
 /// Below this many particles the loops run serially: rayon's fork–join would cost more than the work.
@@ -58,7 +59,7 @@ impl CellGrid {
             }
             cell *= (total / limit).cbrt().max(1.01);
         }
-        self.origin = if n == 0 { [0.0; 3] } else { lo };
+        self.origin = if n == 0 { V3::ZERO } else { V3::from_array(lo) };
         self.inv_cell = 1.0 / cell;
         self.dims = dims;
         let ncell = dims[0] * dims[1] * dims[2];
@@ -129,8 +130,7 @@ pub fn first_overlap(pos: &[V3], radius: &[f64], fraction: f64) -> Option<(usize
     for b in 0..pos.len() {
         grid.for_each_near(pos[b], |a| {
             if a < b {
-                let d = sub(pos[b], pos[a]);
-                let overlap = radius[a] + radius[b] - dot(d, d).sqrt();
+                let overlap = radius[a] + radius[b] - pos[b].distance(pos[a]);
                 if overlap > fraction * radius[a].min(radius[b]) && found.is_none_or(|(fa, _)| a < fa) {
                     found = Some((a, b));
                 }
@@ -152,8 +152,12 @@ pub struct NeighbourList {
     pub first: Vec<u32>,
     /// Second particle of each pair (j > i).
     pub second: Vec<u32>,
-    /// Tangential spring δ_t of each pair, m.
+    /// Tangential spring of each pair (δ_t in m, or F_s in N for Mindlin).
     pub spring: Vec<V3>,
+    /// Extra contact history of each pair when [`NeighbourList::keep_aux`], else empty.
+    pub aux: Vec<Aux>,
+    /// Keep [`NeighbourList::aux`] (the contact law needs more history than the spring).
+    pub keep_aux: bool,
     /// Column starts, length n + 1: pairs in which particle j is second are
     /// `col_pair[col_start[j]..col_start[j+1]]`, in increasing pair order.
     pub col_start: Vec<u32>,
@@ -171,6 +175,7 @@ pub struct NeighbourList {
     cursor: Vec<u32>,
     new_second: Vec<u32>,
     new_spring: Vec<V3>,
+    new_aux: Vec<Aux>,
 }
 
 impl NeighbourList {
@@ -207,9 +212,8 @@ impl NeighbourList {
         self.grid.build(pos, 2.0 * rmax + skin);
         let grid = &self.grid;
         let is_pair = |i: usize, j: usize| {
-            let d = sub(pos[j], pos[i]);
             let cut = radius[i] + radius[j] + skin;
-            j > i && dot(d, d) < cut * cut
+            j > i && (pos[j] - pos[i]).length_squared() < cut * cut
         };
         // Pass 1: count partners per particle.
         self.counts.clear();
@@ -239,12 +243,17 @@ impl NeighbourList {
         self.new_second.clear();
         self.new_second.resize(total as usize, 0);
         self.new_spring.clear();
-        self.new_spring.resize(total as usize, [0.0; 3]);
+        self.new_spring.resize(total as usize, V3::ZERO);
+        self.new_aux.clear();
+        if self.keep_aux {
+            self.new_aux.resize(total as usize, Aux::default());
+        }
         let old_start = &self.start;
         let old_second = &self.second;
         let old_spring = &self.spring;
+        let old_aux = &self.aux;
         let has_old = old_start.len() == n + 1;
-        let fill = |i: usize, row: &mut [u32], springs: &mut [V3]| {
+        let fill = |i: usize, row: &mut [u32], springs: &mut [V3], aux: &mut [Aux]| {
             let mut k = 0;
             grid.for_each_near(pos[i], |j| {
                 if is_pair(i, j) {
@@ -263,13 +272,18 @@ impl NeighbourList {
                     }
                     if o < orow.len() && orow[o] == j {
                         springs[slot] = osp[o];
+                        if !aux.is_empty() && !old_aux.is_empty() {
+                            aux[slot] = old_aux[a + o];
+                        }
                     }
                 }
             }
         };
-        fill_rows(&self.new_start, 0, n, &mut self.new_second, &mut self.new_spring, parallel(n), &fill);
+        let slots = Slots { second: &mut self.new_second, springs: &mut self.new_spring, aux: &mut self.new_aux };
+        fill_rows(&self.new_start, 0, n, slots, parallel(n), &fill);
         std::mem::swap(&mut self.second, &mut self.new_second);
         std::mem::swap(&mut self.spring, &mut self.new_spring);
+        std::mem::swap(&mut self.aux, &mut self.new_aux);
         std::mem::swap(&mut self.start, &mut self.new_start);
         self.first.clear();
         for i in 0..n {
@@ -300,29 +314,40 @@ impl NeighbourList {
     }
 }
 
-/// Run `fill(i, row, springs)` for rows `i0..i1`, whose slots start at `start[i0]` in `second` and
-/// `springs`; halves run in parallel (no per-build list of row slices).
-fn fill_rows<F: Fn(usize, &mut [u32], &mut [V3]) + Sync>(
+/// The per-pair slots a build fills: partners, springs and (when kept) extra history.
+struct Slots<'a> {
+    second: &'a mut [u32],
+    springs: &'a mut [V3],
+    aux: &'a mut [Aux],
+}
+
+/// Run `fill(i, row, springs, aux)` for rows `i0..i1`, whose slots start at `start[i0]`; halves run in
+/// parallel (no per-build list of row slices).
+fn fill_rows<F: Fn(usize, &mut [u32], &mut [V3], &mut [Aux]) + Sync>(
     start: &[u32],
     i0: usize,
     i1: usize,
-    second: &mut [u32],
-    springs: &mut [V3],
+    slots: Slots,
     parallel: bool,
     fill: &F,
 ) {
     if parallel && i1 - i0 > 1024 {
         let mid = (i0 + i1) / 2;
         let k = (start[mid] - start[i0]) as usize;
-        let (s0, s1) = second.split_at_mut(k);
-        let (p0, p1) = springs.split_at_mut(k);
-        rayon::join(|| fill_rows(start, i0, mid, s0, p0, true, fill), || fill_rows(start, mid, i1, s1, p1, true, fill));
+        let (s0, s1) = slots.second.split_at_mut(k);
+        let (p0, p1) = slots.springs.split_at_mut(k);
+        let (a0, a1) = if slots.aux.is_empty() { slots.aux.split_at_mut(0) } else { slots.aux.split_at_mut(k) };
+        rayon::join(
+            || fill_rows(start, i0, mid, Slots { second: s0, springs: p0, aux: a0 }, true, fill),
+            || fill_rows(start, mid, i1, Slots { second: s1, springs: p1, aux: a1 }, true, fill),
+        );
         return;
     }
     let base = start[i0] as usize;
     for i in i0..i1 {
         let (a, b) = (start[i] as usize - base, start[i + 1] as usize - base);
-        fill(i, &mut second[a..b], &mut springs[a..b]);
+        let aux = if slots.aux.is_empty() { &mut [][..] } else { &mut slots.aux[a..b] };
+        fill(i, &mut slots.second[a..b], &mut slots.springs[a..b], aux);
     }
 }
 
@@ -335,9 +360,8 @@ mod tests {
         let mut v = Vec::new();
         for i in 0..pos.len() {
             for j in i + 1..pos.len() {
-                let d = sub(pos[j], pos[i]);
                 let cut = radius[i] + radius[j] + skin;
-                if dot(d, d) < cut * cut {
+                if (pos[j] - pos[i]).length_squared() < cut * cut {
                     v.push((i as u32, j as u32));
                 }
             }
@@ -350,7 +374,7 @@ mod tests {
         // Expectation: the O(n²) search over all pairs, which the grid must reproduce exactly.
         let mut rng = SplitMix64::new(7);
         for &n in &[1usize, 50, 3000] {
-            let pos: Vec<V3> = (0..n).map(|_| [rng.next_f64(), rng.next_f64(), 0.2 * rng.next_f64()]).collect();
+            let pos: Vec<V3> = (0..n).map(|_| V3::new(rng.next_f64(), rng.next_f64(), 0.2 * rng.next_f64())).collect();
             let radius: Vec<f64> = (0..n).map(|_| 0.01 + 0.01 * rng.next_f64()).collect();
             let mut list = NeighbourList::new(0.005);
             list.build(&pos, &radius);
@@ -366,22 +390,22 @@ mod tests {
 
     #[test]
     fn springs_survive_a_rebuild_for_pairs_that_remain() {
-        let pos = vec![[0.0, 0.0, 0.0], [0.019, 0.0, 0.0], [0.5, 0.0, 0.0]];
+        let pos = vec![V3::ZERO, V3::new(0.019, 0.0, 0.0), V3::new(0.5, 0.0, 0.0)];
         let radius = vec![0.01; 3];
         let mut list = NeighbourList::new(0.002);
         list.build(&pos, &radius);
         assert_eq!(list.len(), 1);
-        list.spring[0] = [0.0, 1e-4, 0.0];
-        let moved = vec![[0.0, 0.0, 0.0], [0.0195, 0.0, 0.0], [0.0385, 0.0, 0.0]];
+        list.spring[0] = V3::new(0.0, 1e-4, 0.0);
+        let moved = vec![V3::ZERO, V3::new(0.0195, 0.0, 0.0), V3::new(0.0385, 0.0, 0.0)];
         list.build(&moved, &radius);
         assert_eq!(list.len(), 2);
-        assert_eq!(list.spring[0], [0.0, 1e-4, 0.0]);
-        assert_eq!(list.spring[1], [0.0; 3]);
+        assert_eq!(list.spring[0], V3::new(0.0, 1e-4, 0.0));
+        assert_eq!(list.spring[1], V3::ZERO);
     }
 
     #[test]
     fn first_overlap_finds_the_overlapping_pair() {
-        let pos = vec![[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.118, 0.0, 0.0]];
+        let pos = vec![V3::ZERO, V3::new(0.1, 0.0, 0.0), V3::new(0.118, 0.0, 0.0)];
         // Pair (1, 2) overlaps by 0.002 m = 20 % of r = 0.01.
         assert_eq!(first_overlap(&pos, &[0.01; 3], 0.1), Some((1, 2)));
         assert_eq!(first_overlap(&pos, &[0.01; 3], 0.3), None);

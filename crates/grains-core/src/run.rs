@@ -44,18 +44,15 @@ pub fn check_time_step(scene: &Scene, allow_unstable: bool, warn: &mut dyn FnMut
     if dt > lim.stability {
         let msg = format!(
             "{}: key `simulation.time_step`: Δt = {dt:e} s exceeds the stability limit {:.3e} s of the \
-             stiffest, lightest contact (2/ω₀·(√(1+ζ²)−ζ)); use Δt ≤ {:.3e} s (π/10·√(m/k_n)), or pass --allow-unstable",
-            scene.source_name, lim.stability, lim.recommended
+             stiffest, lightest contact (2/ω₀·(√(1+ζ²)−ζ)); use Δt ≤ {:.3e} s ({}), or pass --allow-unstable",
+            scene.source_name, lim.stability, lim.recommended, lim.rule
         );
         if !allow_unstable {
             return Err(RunError::Unstable(msg));
         }
         warn(&format!("warning: {msg}; running anyway (--allow-unstable)"));
     } else if dt > lim.recommended {
-        warn(&format!(
-            "warning: Δt = {dt:e} s is above the recommended π/10·√(m/k_n) = {:.3e} s for the lightest particle",
-            lim.recommended
-        ));
+        warn(&format!("warning: Δt = {dt:e} s is above the recommended {:.3e} s ({})", lim.recommended, lim.rule));
     }
     Ok(())
 }

@@ -1,13 +1,13 @@
 //! The time step: neighbours → contacts → integrate, in this order (one place lists the stages).
 
-use crate::contact::{resolve, ContactInput, Models};
+use crate::contact::{jkr_holds, resolve, Aux, CohesionModel, ContactInput, ContactLaw, NormalModel};
 use crate::error::PhysicsError;
 use crate::frame::Frame;
 use crate::integrate::{drift, kick, kick_drift};
-use crate::math::{add, cross, dot, neg, norm, scale, sub, V3};
+use crate::math::{quat_to_wxyz, V3};
 use crate::neighbour::{parallel, NeighbourList};
 use crate::scene::{Integrator, Scene};
-use crate::world::{damping_factor, effective_mass, effective_radius, World};
+use crate::world::{effective_from_inverse, effective_radius, World};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -15,9 +15,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// Time-step limits of a scene (physics.md, "Time step").
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeStepLimits {
-    /// The tutorial's recommended largest step π/10 √(m/k_n) for the lightest particle, s.
+    /// The largest step recommended, s: the tutorial's π/10 √(m/k_n) for the lightest particle (linear
+    /// law), or 0.2 Δt_R, the Rayleigh time Δt_R = π r √(ρ/G)/(0.1631 ν + 0.8766) of the smallest
+    /// particle (Hertz; LIGGGHTS's rule).
     pub recommended: f64,
-    /// Stability limit of the explicit scheme for the stiffest contact, 2/ω₀ (√(1+ζ²) − ζ), s.
+    /// What the recommendation is, for messages.
+    pub rule: &'static str,
+    /// Stability limit of the explicit scheme for the stiffest contact, 2/ω₀ (√(1+ζ²) − ζ), s
+    /// (Hertz: its stiffness S_n at an overlap of 5 % of the radius).
     pub stability: f64,
 }
 
@@ -25,23 +30,52 @@ impl TimeStepLimits {
     /// Limits for a scene: lightest particle, stiffest material pair, most damped contact.
     pub fn of(scene: &Scene) -> TimeStepLimits {
         let p = &scene.particles;
+        let law = scene.law;
+        let table = crate::world::PairTable::new(&scene.materials, &scene.pairs, &law);
         let mut m_min = f64::INFINITY;
+        let mut r_min = f64::INFINITY;
+        let mut rayleigh = f64::INFINITY;
         for i in 0..p.radius.len() {
-            let rho = scene.materials[p.material[i]].density;
-            m_min = m_min.min(crate::world::sphere_mass(p.radius[i], rho));
+            let mat = &scene.materials[p.material[i]];
+            m_min = m_min.min(crate::world::sphere_mass(p.radius[i], mat.density));
+            r_min = r_min.min(p.radius[i]);
+            if let (Some(e), Some(nu)) = (mat.youngs_modulus, mat.poisson_ratio) {
+                let g = e / (2.0 * (1.0 + nu));
+                rayleigh = rayleigh.min(PI * p.radius[i] * (mat.density / g).sqrt() / (0.1631 * nu + 0.8766));
+            }
         }
-        let k_max = scene.materials.iter().map(|m| m.normal_stiffness.max(m.tangential_stiffness)).fold(0.0, f64::max);
-        let zeta = scene
-            .materials
-            .iter()
-            .map(|m| crate::world::no_tension_damping_factor(m.restitution).max(damping_factor(m.restitution)))
-            .fold(0.0, f64::max);
         // Two equal particles have m_eff = m/2; a particle on a wall has m_eff = m.
         let m_eff = if p.radius.len() > 1 { 0.5 * m_min } else { m_min };
+        let all = table.all();
+        let zeta_of = |q: &crate::world::PairParams| match law.normal {
+            NormalModel::Linear => q.normal_damping_factor,
+            // The Hertz dashpot 2√(5/6) β̃ √(S_n m*) is a damping ratio √(5/6) β̃ of the stiffness S_n.
+            NormalModel::Hertz => crate::contact::tangential::mindlin::SQRT_5_6 * q.normal_damping_factor,
+        };
+        let zeta = all.iter().map(|q| zeta_of(q).max(q.tangential_damping_factor)).fold(0.0, f64::max);
+        let k_max = match law.normal {
+            NormalModel::Linear => {
+                all.iter().map(|q| q.normal_stiffness.max(q.tangential_stiffness)).fold(0.0, f64::max)
+            }
+            NormalModel::Hertz => {
+                let r_star = if p.radius.len() > 1 { 0.5 * r_min } else { r_min };
+                let e_max = all.iter().map(|q| q.e_star.max(q.g_star * 4.0)).fold(0.0, f64::max);
+                2.0 * e_max * (r_star * 0.05 * r_min).sqrt()
+            }
+        };
         let omega0 = (k_max / m_eff).sqrt();
-        TimeStepLimits {
-            recommended: PI / 10.0 * (m_min / k_max).sqrt(),
-            stability: 2.0 / omega0 * ((1.0 + zeta * zeta).sqrt() - zeta),
+        let stability = 2.0 / omega0 * ((1.0 + zeta * zeta).sqrt() - zeta);
+        match law.normal {
+            NormalModel::Linear => TimeStepLimits {
+                recommended: PI / 10.0 * (m_min / k_max).sqrt(),
+                rule: "π/10·√(m/k_n) for the lightest particle",
+                stability,
+            },
+            NormalModel::Hertz => TimeStepLimits {
+                recommended: 0.2 * rayleigh,
+                rule: "0.2 × the Rayleigh time π r √(ρ/G)/(0.1631 ν + 0.8766) of the smallest particle",
+                stability,
+            },
         }
     }
 }
@@ -82,7 +116,7 @@ pub struct Simulation {
     pub step: u64,
     /// Time step, s.
     pub dt: f64,
-    models: Models,
+    law: ContactLaw,
     integrator: Integrator,
     max_overlap: f64,
     domain: Option<(V3, V3)>,
@@ -96,9 +130,13 @@ pub struct Simulation {
     row_force: Vec<V3>,
     row_torque: Vec<V3>,
     row_count: Vec<u32>,
+    /// Overlap of each pair slot in contact at the last evaluation, m; exactly 0 when not in contact
+    /// (a bonded JKR contact may have a negative overlap).
     pair_overlap: Vec<f64>,
-    /// Tangential springs of particle–wall contacts, `n × max(walls, 1)`, m.
+    /// Tangential springs of particle–wall contacts, `n × max(walls, 1)` (m or N, as the model says).
     wall_spring: Vec<V3>,
+    /// Extra history of particle–wall contacts, same layout (empty unless the law needs it).
+    wall_aux: Vec<Aux>,
     wall_touch: Vec<u32>,
     wall_overlap: Vec<f64>,
     /// Walls within r + skin of each particle at the last list build (CSR: `wall_start`, `wall_near`);
@@ -119,30 +157,38 @@ impl Simulation {
         let n = world.particles.len();
         let rmax = world.particles.radius.iter().cloned().fold(0.0, f64::max);
         let nw = scene.walls.len().max(1);
+        let mut list = NeighbourList::new(scene.neighbour_skin * rmax);
+        list.keep_aux = scene.law.needs_aux();
         Simulation {
             world,
-            list: NeighbourList::new(scene.neighbour_skin * rmax),
+            list,
             step: 0,
             dt: scene.time_step,
-            models: Models { tangential: scene.tangential, rolling: scene.rolling },
+            law: scene.law,
             integrator: scene.integrator,
             max_overlap: scene.max_overlap,
-            domain: scene.domain,
+            domain: scene.domain.map(|(a, b)| (V3::from_array(a), V3::from_array(b))),
             forces_ready: false,
             moved_far: true,
             pair_force: Vec::new(),
             pair_torque_j: Vec::new(),
-            row_force: vec![[0.0; 3]; n],
-            row_torque: vec![[0.0; 3]; n],
+            row_force: vec![V3::ZERO; n],
+            row_torque: vec![V3::ZERO; n],
             row_count: vec![0; n],
             pair_overlap: Vec::new(),
-            wall_spring: vec![[0.0; 3]; n * nw],
+            wall_spring: vec![V3::ZERO; n * nw],
+            wall_aux: if scene.law.needs_aux() { vec![Aux::default(); n * nw] } else { Vec::new() },
             wall_touch: vec![0; n],
             wall_overlap: vec![0.0; n],
             contacts_before: vec![0; n],
             wall_start: Vec::new(),
             wall_near: Vec::new(),
         }
+    }
+
+    /// The contact law of this run.
+    pub fn law(&self) -> ContactLaw {
+        self.law
     }
 
     /// Simulation time, s (step × Δt, as the tutorial computes it).
@@ -226,15 +272,21 @@ impl Simulation {
 
     fn check_domain(&self) -> Result<(), PhysicsError> {
         let Some((lo, hi)) = self.domain else { return Ok(()) };
-        let outside = |x: &V3| (0..3).any(|k| x[k] < lo[k] || x[k] > hi[k]);
+        let outside = |x: &V3| x.cmplt(lo).any() || x.cmpgt(hi).any();
         let pos = &self.world.particles.position;
         let bad =
             if parallel(pos.len()) { pos.par_iter().position_first(outside) } else { pos.iter().position(outside) };
         match bad {
             None => Ok(()),
-            Some(i) => {
-                Err(self.fail(i, format!("particle lost: it left the domain box {lo:?}..{hi:?} at {:?}", pos[i])))
-            }
+            Some(i) => Err(self.fail(
+                i,
+                format!(
+                    "particle lost: it left the domain box {:?}..{:?} at {:?}",
+                    lo.to_array(),
+                    hi.to_array(),
+                    pos[i].to_array()
+                ),
+            )),
         }
     }
 
@@ -250,19 +302,22 @@ impl Simulation {
             let skin = self.list.skin;
             for (x, &r) in p.position.iter().zip(&p.radius) {
                 for (w, wall) in self.world.walls.iter().enumerate() {
-                    if dot(sub(*x, wall.point), wall.normal) < r + skin {
+                    if (*x - V3::from_array(wall.point)).dot(V3::from_array(wall.normal)) < r + skin {
                         self.wall_near.push(w as u32);
                     }
                 }
                 self.wall_start.push(self.wall_near.len() as u32);
             }
             let m = self.list.len();
-            self.pair_force.resize(m, [0.0; 3]);
-            self.pair_torque_j.resize(m, [0.0; 3]);
-            self.pair_overlap.resize(m, 0.0);
+            self.pair_force.resize(m, V3::ZERO);
+            self.pair_torque_j.resize(m, V3::ZERO);
+            // Slots now hold other pairs: NaN reads as "was in contact", so the pair pass clears the
+            // history of every slot that is apart at this first pass after the build.
+            self.pair_overlap.clear();
+            self.pair_overlap.resize(m, f64::NAN);
         }
         let dt = self.dt;
-        let models = self.models;
+        let law = self.law;
         let table = &self.world.table;
         let max_overlap = self.max_overlap;
         let failed_pair = AtomicUsize::new(usize::MAX);
@@ -275,12 +330,12 @@ impl Simulation {
                     vel: &$p.velocity,
                     omg: &$p.angular_velocity,
                     rad: &$p.radius,
-                    mass: &$p.mass,
-                    inertia: &$p.inertia,
+                    inv_mass: &$p.inv_mass,
+                    inv_inertia: &$p.inv_inertia,
                     mat: &$p.material,
                     table,
                     dt,
-                    models,
+                    law,
                     max_overlap,
                     parallel: parallel(n),
                 }
@@ -299,6 +354,7 @@ impl Simulation {
             };
             let out = PairOut {
                 spring: &mut self.list.spring,
+                aux: &mut self.list.aux,
                 force: &mut self.pair_force,
                 torque_j: &mut self.pair_torque_j,
                 overlap: &mut self.pair_overlap,
@@ -337,6 +393,7 @@ impl Simulation {
                 torque: &mut p.torque,
                 count: &mut p.n_contacts,
                 wall_spring: &mut self.wall_spring,
+                wall_aux: &mut self.wall_aux,
                 wall_touch: &mut self.wall_touch,
                 wall_overlap: &mut self.wall_overlap,
             };
@@ -388,11 +445,11 @@ impl Simulation {
             let range = c * SUM_CHUNK..((c + 1) * SUM_CHUNK).min(n);
             let mut s = Stats::default();
             for i in range {
-                let v = norm(p.velocity[i]);
-                let w = norm(p.angular_velocity[i]);
+                let v = p.velocity[i].length();
+                let w = p.angular_velocity[i].length();
                 s.kinetic_translational += 0.5 * p.mass[i] * v * v;
                 s.kinetic_rotational += 0.5 * p.inertia[i] * w * w;
-                s.potential_gravity -= p.mass[i] * dot(g, p.position[i]);
+                s.potential_gravity -= p.mass[i] * g.dot(p.position[i]);
                 s.mean_speed += v;
                 s.max_speed = s.max_speed.max(v);
                 s.mean_angular_speed += w;
@@ -422,7 +479,7 @@ impl Simulation {
             s.mean_angular_speed /= n as f64;
         }
         for &ov in &self.pair_overlap {
-            if ov > 0.0 {
+            if ov != 0.0 {
                 s.contacts += 1;
                 s.max_overlap = s.max_overlap.max(ov);
             }
@@ -434,16 +491,21 @@ impl Simulation {
     pub fn fill_frame(&self, frame: &mut Frame) {
         let p = &self.world.particles;
         let n = p.len();
+        let copy = |dst: &mut Vec<[f64; 3]>, src: &[V3]| {
+            dst.clear();
+            dst.extend(src.iter().map(|v| v.to_array()));
+        };
         frame.step = self.step;
         frame.time = self.time();
         frame.id.clear();
         frame.id.extend(0..n as u64);
         frame.radius.clone_from(&p.radius);
-        frame.position.clone_from(&p.position);
-        frame.velocity.clone_from(&p.velocity);
-        frame.angular_velocity.clone_from(&p.angular_velocity);
-        frame.orientation.clone_from(&p.orientation);
-        frame.force.clone_from(&p.force);
+        copy(&mut frame.position, &p.position);
+        copy(&mut frame.velocity, &p.velocity);
+        copy(&mut frame.angular_velocity, &p.angular_velocity);
+        frame.orientation.clear();
+        frame.orientation.extend(p.orientation.iter().map(|q| quat_to_wxyz(*q)));
+        copy(&mut frame.force, &p.force);
         frame.n_contacts.clone_from(&p.n_contacts);
         frame.material.clear();
         frame.material.extend_from_slice(&p.material);
@@ -456,14 +518,22 @@ struct ForceState<'a> {
     vel: &'a [V3],
     omg: &'a [V3],
     rad: &'a [f64],
-    mass: &'a [f64],
-    inertia: &'a [f64],
+    inv_mass: &'a [f64],
+    inv_inertia: &'a [f64],
     mat: &'a [u32],
     table: &'a crate::world::PairTable,
     dt: f64,
-    models: Models,
+    law: ContactLaw,
     max_overlap: f64,
     parallel: bool,
+}
+
+impl ForceState<'_> {
+    /// 1/(I + m r²) of particle i, 1/(kg·m²): its part of EPSD's rolling inertia (I = 2/5 m r²).
+    #[inline(always)]
+    fn inv_rolling_inertia(&self, i: usize) -> f64 {
+        self.inv_mass[i] / (1.4 * self.rad[i] * self.rad[i])
+    }
 }
 
 /// What the pair pass reads besides the state: last step's contact counts and the list.
@@ -478,6 +548,8 @@ struct PairCtx<'a> {
 /// What the pair pass writes, for the pairs of a block of rows.
 struct PairOut<'a> {
     spring: &'a mut [V3],
+    /// Empty unless the law keeps extra history.
+    aux: &'a mut [Aux],
     force: &'a mut [V3],
     torque_j: &'a mut [V3],
     overlap: &'a mut [f64],
@@ -487,10 +559,20 @@ struct PairOut<'a> {
     row_count: &'a mut [u32],
 }
 
+/// Split an optional per-slot array (empty when not kept) at slot `k`.
+fn split_opt<T>(a: &mut [T], k: usize) -> (&mut [T], &mut [T]) {
+    if a.is_empty() {
+        a.split_at_mut(0)
+    } else {
+        a.split_at_mut(k)
+    }
+}
+
 impl<'a> PairOut<'a> {
     /// Split at pair slot `k`, which is the first pair of row `i` (relative to the block).
     fn split_at(self, k: usize, i: usize) -> (PairOut<'a>, PairOut<'a>) {
         let (s0, s1) = self.spring.split_at_mut(k);
+        let (a0, a1) = split_opt(self.aux, k);
         let (f0, f1) = self.force.split_at_mut(k);
         let (b0, b1) = self.torque_j.split_at_mut(k);
         let (o0, o1) = self.overlap.split_at_mut(k);
@@ -500,6 +582,7 @@ impl<'a> PairOut<'a> {
         (
             PairOut {
                 spring: s0,
+                aux: a0,
                 force: f0,
                 torque_j: b0,
                 overlap: o0,
@@ -509,6 +592,7 @@ impl<'a> PairOut<'a> {
             },
             PairOut {
                 spring: s1,
+                aux: a1,
                 force: f1,
                 torque_j: b1,
                 overlap: o1,
@@ -532,24 +616,34 @@ fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
         return;
     }
     let base = c.start[i0] as usize;
+    let jkr = c.s.law.cohesion == CohesionModel::Jkr;
     for i in i0..i1 {
         let (xi, ri) = (c.s.pos[i], c.s.rad[i]);
-        let mut f_row = [0.0; 3];
-        let mut t_row = [0.0; 3];
+        let mut f_row = V3::ZERO;
+        let mut t_row = V3::ZERO;
         let mut n_row = 0u32;
         for k in c.start[i] as usize..c.start[i + 1] as usize {
             let j = c.second[k] as usize;
             let s = k - base;
-            let d = sub(c.s.pos[j], xi);
+            let d = c.s.pos[j] - xi;
             let cut = ri + c.s.rad[j];
-            let dist2 = dot(d, d);
-            if dist2 >= cut * cut {
-                // Separated: drop the contact's history (only the slots of a contact that just ended hold
+            let dist2 = d.length_squared();
+            // Apart, unless a bonded JKR contact still holds (it was in contact at the last evaluation).
+            let apart = dist2 >= cut * cut
+                && !(jkr && out.aux[s].bonded && {
+                    let r_eff = effective_radius(ri, c.s.rad[j]);
+                    jkr_holds(cut - dist2.sqrt(), r_eff, c.s.table.get(c.s.mat[i], c.s.mat[j]))
+                });
+            if apart {
+                // Drop the contact's history (only the slots of a contact that just ended hold
                 // anything, so most pairs write nothing).
                 if out.overlap[s] != 0.0 {
-                    out.spring[s] = [0.0; 3];
-                    out.force[s] = [0.0; 3];
-                    out.torque_j[s] = [0.0; 3];
+                    out.spring[s] = V3::ZERO;
+                    if let Some(a) = out.aux.get_mut(s) {
+                        *a = Aux::default();
+                    }
+                    out.force[s] = V3::ZERO;
+                    out.torque_j[s] = V3::ZERO;
                     out.overlap[s] = 0.0;
                 }
                 continue;
@@ -561,12 +655,12 @@ fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
                 k,
                 d,
                 dist2,
-                &mut out.spring[s],
+                (&mut out.spring[s], out.aux.get_mut(s)),
                 [&mut out.force[s], &mut out.torque_j[s]],
                 &mut out.overlap[s],
             );
-            f_row = add(f_row, out.force[s]);
-            t_row = add(t_row, ti);
+            f_row += out.force[s];
+            t_row += ti;
             n_row += 1;
         }
         let r = i - i0;
@@ -587,40 +681,51 @@ fn touching_pair(
     k: usize,
     d: V3,
     dist2: f64,
-    spring: &mut V3,
+    (spring, aux): (&mut V3, Option<&mut Aux>),
     [f, tj]: [&mut V3; 2],
     ov: &mut f64,
 ) -> V3 {
-    let (rad, omg) = (c.s.rad, c.s.omg);
+    let s = c.s;
+    let (rad, omg) = (s.rad, s.omg);
     let cut = rad[i] + rad[j];
     let dist = dist2.sqrt();
-    let n = if dist > 0.0 { scale(d, 1.0 / dist) } else { [1.0, 0.0, 0.0] };
+    let n = if dist > 0.0 { d * (1.0 / dist) } else { V3::X };
     let overlap = cut - dist;
-    if overlap > c.s.max_overlap * rad[i].min(rad[j]) {
+    if overlap > s.max_overlap * rad[i].min(rad[j]) {
         c.failed.fetch_min(k, Ordering::Relaxed);
     }
+    // Arms to the middle of the overlap, a_i + a_j = |x_j − x_i| (physics.md, "Contact geometry").
+    let (a_i, a_j) = (rad[i] - 0.5 * overlap, rad[j] - 0.5 * overlap);
     // The rolling torque of each contact may stop at most its share of the relative rotation (shared by
     // the contacts of the last step), so several contacts together never reverse it.
-    let share = |i: usize| c.s.inertia[i] / c.contacts[i].max(1) as f64;
-    let spin = add(scale(omg[i], rad[i]), scale(omg[j], rad[j]));
-    let v_r = add(sub(c.s.vel[i], c.s.vel[j]), cross(spin, n));
+    let share = |i: usize| s.inv_inertia[i] * c.contacts[i].max(1) as f64;
+    let v_r = s.vel[i] - s.vel[j] + (omg[i] * a_i + omg[j] * a_j).cross(n);
     let input = ContactInput {
         normal: n,
         overlap,
         relative_velocity: v_r,
-        relative_angular_velocity: sub(omg[i], omg[j]),
-        effective_mass: effective_mass(c.s.mass[i], c.s.mass[j]),
+        relative_angular_velocity: omg[i] - omg[j],
+        effective_mass: effective_from_inverse(s.inv_mass[i], s.inv_mass[j]),
         effective_radius: effective_radius(rad[i], rad[j]),
-        effective_inertia: effective_mass(share(i), share(j)),
-        params: c.s.table.get(c.s.mat[i], c.s.mat[j]),
+        effective_inertia: effective_from_inverse(share(i), share(j)),
+        rolling_inertia: effective_from_inverse(s.inv_rolling_inertia(i), s.inv_rolling_inertia(j)),
+        radius_i: rad[i],
+        radius_j: rad[j],
+        params: s.table.get(s.mat[i], s.mat[j]),
     };
-    let out = resolve(&input, spring, c.s.dt, c.s.models);
+    let out = match aux {
+        Some(a) => {
+            a.bonded = true;
+            resolve(&input, spring, Some(a), s.dt, s.law)
+        }
+        None => resolve(&input, spring, None, s.dt, s.law),
+    };
     *f = out.force;
-    // Arms: r_i n from i to the contact point, −r_j n from j; force on j is −F_t.
-    *tj = sub(scale(cross(n, out.tangential), rad[j]), out.rolling_torque);
-    *ov = overlap;
-    // The torque on i, which the caller adds to i's row sum.
-    add(scale(cross(n, out.tangential), rad[i]), out.rolling_torque)
+    // Torques a_i n × F_t on i and a_j n × F_t on j (j feels −F_t at the arm −a_j n).
+    let n_ft = n.cross(out.tangential);
+    *tj = n_ft * a_j - out.rolling_torque;
+    *ov = if overlap != 0.0 { overlap } else { f64::MIN_POSITIVE };
+    n_ft * a_i + out.rolling_torque
 }
 
 /// What the gather pass reads besides the state: the pair results and the walls.
@@ -648,6 +753,8 @@ struct GatherOut<'a> {
     count: &'a mut [u32],
     /// `walls.len().max(1)` springs per particle.
     wall_spring: &'a mut [V3],
+    /// The same layout, empty unless the law keeps extra history.
+    wall_aux: &'a mut [Aux],
     wall_touch: &'a mut [u32],
     wall_overlap: &'a mut [f64],
 }
@@ -658,11 +765,28 @@ impl<'a> GatherOut<'a> {
         let (t0, t1) = self.torque.split_at_mut(i);
         let (c0, c1) = self.count.split_at_mut(i);
         let (s0, s1) = self.wall_spring.split_at_mut(i * nw);
+        let (a0, a1) = split_opt(self.wall_aux, i * nw);
         let (w0, w1) = self.wall_touch.split_at_mut(i);
         let (o0, o1) = self.wall_overlap.split_at_mut(i);
         (
-            GatherOut { force: f0, torque: t0, count: c0, wall_spring: s0, wall_touch: w0, wall_overlap: o0 },
-            GatherOut { force: f1, torque: t1, count: c1, wall_spring: s1, wall_touch: w1, wall_overlap: o1 },
+            GatherOut {
+                force: f0,
+                torque: t0,
+                count: c0,
+                wall_spring: s0,
+                wall_aux: a0,
+                wall_touch: w0,
+                wall_overlap: o0,
+            },
+            GatherOut {
+                force: f1,
+                torque: t1,
+                count: c1,
+                wall_spring: s1,
+                wall_aux: a1,
+                wall_touch: w1,
+                wall_overlap: o1,
+            },
         )
     }
 }
@@ -679,17 +803,19 @@ fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
     }
     let l = c.list;
     let (pf, pov) = (c.pair_force, c.pair_overlap);
+    let s = c.s;
+    let jkr = s.law.cohesion == CohesionModel::Jkr;
     for i in i0..i1 {
-        let s = i - i0;
+        let slot = i - i0;
         // This particle's row was summed by the pair pass, in the same order a loop here would take.
         let mut f = c.row_force[i];
         let mut t = c.row_torque[i];
         let mut count = c.row_count[i];
         for &k in &l.col_pair[l.col_start[i] as usize..l.col_start[i + 1] as usize] {
             let k = k as usize;
-            if pov[k] > 0.0 {
-                f = sub(f, pf[k]);
-                t = add(t, c.pair_torque_j[k]);
+            if pov[k] != 0.0 {
+                f -= pf[k];
+                t += c.pair_torque_j[k];
                 count += 1;
             }
         }
@@ -698,39 +824,55 @@ fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
         for &w in &c.wall_near[c.wall_start[i] as usize..c.wall_start[i + 1] as usize] {
             let w = w as usize;
             let wall = &c.walls[w];
-            let spring = &mut out.wall_spring[s * nw + w];
-            let r = c.s.rad[i];
-            let overlap = r - dot(sub(c.s.pos[i], wall.point), wall.normal);
-            if overlap <= 0.0 {
-                *spring = [0.0; 3];
+            let h = slot * nw + w;
+            let spring = &mut out.wall_spring[h];
+            let mut aux = out.wall_aux.get_mut(h);
+            let r = s.rad[i];
+            let overlap = r - (s.pos[i] - V3::from_array(wall.point)).dot(V3::from_array(wall.normal));
+            let params = s.table.get(s.mat[i], c.wall_material[w]);
+            let holds =
+                overlap > 0.0 || (jkr && aux.as_ref().is_some_and(|a| a.bonded) && jkr_holds(overlap, r, params));
+            if !holds {
+                *spring = V3::ZERO;
+                if let Some(a) = aux {
+                    *a = Aux::default();
+                }
                 continue;
             }
-            if overlap > c.s.max_overlap * r {
+            if overlap > s.max_overlap * r {
                 c.failed.fetch_min(i * nw + w, Ordering::Relaxed);
             }
-            // n from the sphere centre to the wall; the wall is a partner of infinite mass.
-            let n = neg(wall.normal);
+            // n from the sphere centre to the wall; the wall is a partner of infinite mass and radius,
+            // and the arm reaches the middle of the overlap, a = r − δ/2.
+            let n = -V3::from_array(wall.normal);
+            let arm = r - 0.5 * overlap;
             let input = ContactInput {
                 normal: n,
                 overlap,
-                relative_velocity: add(c.s.vel[i], cross(scale(c.s.omg[i], r), n)),
-                relative_angular_velocity: c.s.omg[i],
-                effective_mass: c.s.mass[i],
+                relative_velocity: s.vel[i] + (s.omg[i] * arm).cross(n),
+                relative_angular_velocity: s.omg[i],
+                effective_mass: effective_from_inverse(s.inv_mass[i], 0.0),
                 effective_radius: r,
-                effective_inertia: c.s.inertia[i] / c.contacts_before[i].max(1) as f64,
-                params: c.s.table.get(c.s.mat[i], c.wall_material[w]),
+                effective_inertia: effective_from_inverse(s.inv_inertia[i] * c.contacts_before[i].max(1) as f64, 0.0),
+                rolling_inertia: effective_from_inverse(s.inv_rolling_inertia(i), 0.0),
+                radius_i: r,
+                radius_j: f64::INFINITY,
+                params,
             };
-            let res = resolve(&input, spring, c.s.dt, c.s.models);
-            f = add(f, res.force);
-            t = add(t, add(scale(cross(n, res.tangential), r), res.rolling_torque));
+            if let Some(a) = aux.as_deref_mut() {
+                a.bonded = true;
+            }
+            let res = resolve(&input, spring, aux, s.dt, s.law);
+            f += res.force;
+            t += n.cross(res.tangential) * arm + res.rolling_torque;
             count += 1;
             touching += 1;
             deepest = deepest.max(overlap);
         }
-        out.force[s] = f;
-        out.torque[s] = t;
-        out.count[s] = count;
-        out.wall_touch[s] = touching;
-        out.wall_overlap[s] = deepest;
+        out.force[slot] = f;
+        out.torque[slot] = t;
+        out.count[slot] = count;
+        out.wall_touch[slot] = touching;
+        out.wall_overlap[slot] = deepest;
     }
 }

@@ -1,7 +1,9 @@
 //! The world: particles as structure-of-arrays, walls, and the per-material-pair contact table.
 
-use crate::math::V3;
-use crate::scene::{Material, Scene, Wall};
+use crate::contact::normal::hertz_damping;
+use crate::contact::{ContactLaw, NormalDamping, NormalModel};
+use crate::math::{DQuat, V3};
+use crate::scene::{Material, PairOverride, Scene, Wall};
 use std::f64::consts::PI;
 
 /// Mass of a solid sphere, kg: m = 4/3 π r³ ρ (physics.md, "State of a particle").
@@ -19,13 +21,29 @@ pub fn effective_mass(m_i: f64, m_j: f64) -> f64 {
     m_i * m_j / (m_i + m_j)
 }
 
+/// Effective mass (or inertia) from inverses, kg: (1/m_i + 1/m_j)⁻¹; a fixed particle has 1/m = 0.
+/// Two fixed partners give 0: neither moves, so their contact has no dashpot and no rolling limit.
+#[inline(always)]
+pub fn effective_from_inverse(inv_i: f64, inv_j: f64) -> f64 {
+    let sum = inv_i + inv_j;
+    if sum > 0.0 {
+        1.0 / sum
+    } else {
+        0.0
+    }
+}
+
 /// Effective radius of a pair, m: (1/r_i + 1/r_j)⁻¹ (physics.md, "Rolling resistance").
 pub fn effective_radius(r_i: f64, r_j: f64) -> f64 {
     r_i * r_j / (r_i + r_j)
 }
 
-/// The damping factor β = −ln e / √(π² + ln² e), so that η = 2 β √(m_eff k) (physics.md, "Normal force").
+/// The damping factor β = −ln e / √(π² + ln² e), so that η = 2 β √(m_eff k) (physics.md, "Normal force");
+/// its limit 1 (critical damping) for e = 0.
 pub fn damping_factor(restitution: f64) -> f64 {
+    if restitution <= 0.0 {
+        return 1.0;
+    }
     let l = restitution.ln();
     -l / (PI * PI + l * l).sqrt()
 }
@@ -70,10 +88,14 @@ pub fn no_tension_restitution(zeta: f64) -> f64 {
 }
 
 /// Damping factor β (= ζ) that makes the no-tension contact rebound with exactly `restitution`:
-/// the inverse of [`no_tension_restitution`], by bisection.
+/// the inverse of [`no_tension_restitution`], by bisection. e = 0 would need infinite damping, which no
+/// explicit scheme resolves: it gives critical damping ζ = 1, the same as the formula.
 pub fn no_tension_damping_factor(restitution: f64) -> f64 {
     if restitution >= 1.0 {
         return 0.0;
+    }
+    if restitution <= 0.0 {
+        return 1.0;
     }
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     while no_tension_restitution(hi) > restitution && hi < 1e3 {
@@ -90,47 +112,79 @@ pub fn no_tension_damping_factor(restitution: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// How the normal damping is derived from the restitution coefficient.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum NormalDamping {
-    /// η_n chosen so the no-tension contact rebounds with exactly e ([`no_tension_damping_factor`]).
-    Exact,
-    /// physics.md's η_n = −2 ln e √(m_eff k_n/(π² + ln² e)); with the no-tension clamp the rebound
-    /// is then above e (0.397 for e = 0.3, 0.902 for e = 0.9).
-    Formula,
-}
-
-/// Contact parameters of one pair of materials. Different materials use the mean of their values.
+/// Contact parameters of one pair of materials (physics.md, "More contact models"): the mean of the
+/// two materials' values, or the `[[pair]]` table's, and the moduli combined as Hertz theory says.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PairParams {
-    /// Normal stiffness k_n, N/m.
+    /// Linear normal stiffness k_n, N/m (mean of the two).
     pub normal_stiffness: f64,
-    /// Tangential stiffness k_t, N/m.
+    /// Linear tangential stiffness k_t, N/m (mean of the two).
     pub tangential_stiffness: f64,
-    /// Normal damping factor β_n (dimensionless): η_n = 2 β_n √(m_eff k_n).
+    /// Effective Young's modulus E* = ((1−ν_i²)/E_i + (1−ν_j²)/E_j)⁻¹, Pa (0 when not given).
+    pub e_star: f64,
+    /// Effective shear modulus G* = (2(2−ν_i)(1+ν_i)/E_i + 2(2−ν_j)(1+ν_j)/E_j)⁻¹, Pa (0 when not given).
+    pub g_star: f64,
+    /// Coefficient of restitution e, dimensionless.
+    pub restitution: f64,
+    /// Normal damping factor β̃_n ≥ 0 of the chosen normal law and damping rule, dimensionless.
     pub normal_damping_factor: f64,
-    /// Tangential damping factor β_t = −ln e/√(π² + ln² e): η_t = 2 β_t √(m_eff k_t) (physics.md).
+    /// Tangential damping factor −ln e/√(π² + ln² e), or 0 without a tangential dashpot, dimensionless.
     pub tangential_damping_factor: f64,
-    /// Sliding friction μ.
+    /// Sliding friction μ, dimensionless.
     pub sliding_friction: f64,
-    /// Rolling friction μ_r.
+    /// Rolling friction μ_r, dimensionless.
     pub rolling_friction: f64,
+    /// EPSD rolling damping ratio η*_r, dimensionless.
+    pub rolling_damping: f64,
+    /// SJKR cohesion energy density k_c, J/m³.
+    pub cohesion_energy_density: f64,
+    /// JKR work of adhesion w, J/m².
+    pub work_of_adhesion: f64,
+}
+
+/// E* and G* of two materials (∞ Young's modulus = rigid, its terms drop); 0 when either lacks E or ν.
+fn moduli(a: &Material, b: &Material) -> (f64, f64) {
+    let terms = |m: &Material| match (m.youngs_modulus, m.poisson_ratio) {
+        (Some(e), Some(nu)) if e.is_infinite() => Some((0.0, 0.0, nu)),
+        (Some(e), Some(nu)) => Some(((1.0 - nu * nu) / e, 2.0 * (2.0 - nu) * (1.0 + nu) / e, nu)),
+        _ => None,
+    };
+    match (terms(a), terms(b)) {
+        (Some((ea, ga, _)), Some((eb, gb, _))) => (1.0 / (ea + eb), 1.0 / (ga + gb)),
+        _ => (0.0, 0.0),
+    }
 }
 
 impl PairParams {
-    fn of(a: &Material, b: &Material, damping: NormalDamping) -> PairParams {
+    /// Parameters of materials `a` and `b` under `law`, with the `[[pair]]` values `over` when given.
+    pub fn of(a: &Material, b: &Material, over: Option<&PairOverride>, law: &ContactLaw) -> PairParams {
         let mean = |x: f64, y: f64| 0.5 * (x + y);
-        let e = mean(a.restitution, b.restitution);
+        let pick = |o: Option<f64>, x: f64, y: f64| o.unwrap_or_else(|| mean(x, y));
+        let o = over.cloned().unwrap_or_default();
+        let e = pick(o.restitution, a.restitution, b.restitution);
+        let (e_star, g_star) = moduli(a, b);
+        let normal_damping_factor = match (law.normal_damping, law.normal, law.normal_tension) {
+            (NormalDamping::Formula, _, _) | (NormalDamping::Exact, NormalModel::Linear, true) => damping_factor(e),
+            (NormalDamping::Exact, NormalModel::Linear, false) => no_tension_damping_factor(e),
+            (NormalDamping::Exact, NormalModel::Hertz, tension) => hertz_damping::exact_damping_factor(e, tension),
+        };
         PairParams {
-            normal_damping_factor: match damping {
-                NormalDamping::Exact => no_tension_damping_factor(e),
-                NormalDamping::Formula => damping_factor(e),
-            },
-            tangential_damping_factor: damping_factor(e),
-            normal_stiffness: mean(a.normal_stiffness, b.normal_stiffness),
-            tangential_stiffness: mean(a.tangential_stiffness, b.tangential_stiffness),
-            sliding_friction: mean(a.sliding_friction, b.sliding_friction),
-            rolling_friction: mean(a.rolling_friction, b.rolling_friction),
+            normal_stiffness: mean(a.normal_stiffness.unwrap_or(0.0), b.normal_stiffness.unwrap_or(0.0)),
+            tangential_stiffness: mean(a.tangential_stiffness.unwrap_or(0.0), b.tangential_stiffness.unwrap_or(0.0)),
+            e_star,
+            g_star,
+            restitution: e,
+            normal_damping_factor,
+            tangential_damping_factor: if law.tangential_damping { damping_factor(e) } else { 0.0 },
+            sliding_friction: pick(o.sliding_friction, a.sliding_friction, b.sliding_friction),
+            rolling_friction: pick(o.rolling_friction, a.rolling_friction, b.rolling_friction),
+            rolling_damping: pick(o.rolling_damping, a.rolling_damping, b.rolling_damping),
+            cohesion_energy_density: pick(
+                o.cohesion_energy_density,
+                a.cohesion_energy_density,
+                b.cohesion_energy_density,
+            ),
+            work_of_adhesion: pick(o.work_of_adhesion, a.work_of_adhesion, b.work_of_adhesion),
         }
     }
 }
@@ -143,13 +197,14 @@ pub struct PairTable {
 }
 
 impl PairTable {
-    /// Build the table for a material list.
-    pub fn new(materials: &[Material], damping: NormalDamping) -> PairTable {
+    /// Build the table for a material list, its `[[pair]]` overrides and the contact law.
+    pub fn new(materials: &[Material], pairs: &[PairOverride], law: &ContactLaw) -> PairTable {
         let n = materials.len();
         let mut params = Vec::with_capacity(n * n);
-        for a in materials {
-            for b in materials {
-                params.push(PairParams::of(a, b, damping));
+        for (i, a) in materials.iter().enumerate() {
+            for (j, b) in materials.iter().enumerate() {
+                let over = pairs.iter().rev().find(|p| p.materials == (i, j) || p.materials == (j, i));
+                params.push(PairParams::of(a, b, over, law));
             }
         }
         PairTable { n, params }
@@ -159,6 +214,11 @@ impl PairTable {
     #[inline(always)]
     pub fn get(&self, a: u32, b: u32) -> &PairParams {
         &self.params[a as usize * self.n + b as usize]
+    }
+
+    /// Every pair's parameters (for time-step limits).
+    pub fn all(&self) -> &[PairParams] {
+        &self.params
     }
 }
 
@@ -171,9 +231,9 @@ pub struct Particles {
     pub mass: Vec<f64>,
     /// Moment of inertia, kg·m².
     pub inertia: Vec<f64>,
-    /// 1 / mass, 1/kg.
+    /// 1 / mass, 1/kg; 0 for a fixed particle (infinite mass).
     pub inv_mass: Vec<f64>,
-    /// 1 / moment of inertia, 1/(kg·m²).
+    /// 1 / moment of inertia, 1/(kg·m²); 0 for a fixed particle.
     pub inv_inertia: Vec<f64>,
     /// Material index.
     pub material: Vec<u32>,
@@ -183,8 +243,8 @@ pub struct Particles {
     pub velocity: Vec<V3>,
     /// Angular velocity, rad/s.
     pub angular_velocity: Vec<V3>,
-    /// Orientation, unit quaternion `[w, x, y, z]` (body → world).
-    pub orientation: Vec<[f64; 4]>,
+    /// Orientation, unit quaternion (body → world).
+    pub orientation: Vec<DQuat>,
     /// Accumulated rotation vector θ (θ += ω Δt), rad: the tutorial's `rx, ry, rz`.
     pub rotation: Vec<V3>,
     /// Contact force of the last force evaluation (gravity excluded), N.
@@ -218,7 +278,7 @@ pub struct World {
     pub wall_material: Vec<u32>,
     /// Contact parameters.
     pub table: PairTable,
-    /// Gravity, m/s².
+    /// Gravity, m/s² (a fixed particle does not feel it).
     pub gravity: V3,
 }
 
@@ -227,29 +287,31 @@ impl World {
     pub fn from_scene(scene: &Scene) -> World {
         let init = &scene.particles;
         let n = init.radius.len();
+        let v3 = |a: &[[f64; 3]]| a.iter().map(|x| V3::from_array(*x)).collect::<Vec<V3>>();
         let mut p = Particles {
             radius: init.radius.clone(),
             material: init.material.iter().map(|&m| m as u32).collect(),
-            position: init.position.clone(),
-            velocity: init.velocity.clone(),
-            angular_velocity: init.angular_velocity.clone(),
-            orientation: vec![[1.0, 0.0, 0.0, 0.0]; n],
-            rotation: vec![[0.0; 3]; n],
-            force: vec![[0.0; 3]; n],
-            torque: vec![[0.0; 3]; n],
+            position: v3(&init.position),
+            velocity: v3(&init.velocity),
+            angular_velocity: v3(&init.angular_velocity),
+            orientation: vec![DQuat::IDENTITY; n],
+            rotation: vec![V3::ZERO; n],
+            force: vec![V3::ZERO; n],
+            torque: vec![V3::ZERO; n],
             n_contacts: vec![0; n],
             ..Default::default()
         };
         p.mass = (0..n).map(|i| sphere_mass(p.radius[i], scene.materials[init.material[i]].density)).collect();
         p.inertia = (0..n).map(|i| sphere_inertia(p.mass[i], p.radius[i])).collect();
-        p.inv_mass = p.mass.iter().map(|m| 1.0 / m).collect();
-        p.inv_inertia = p.inertia.iter().map(|i| 1.0 / i).collect();
+        let fixed = |i: usize| init.fixed[i] || scene.materials[init.material[i]].fixed;
+        p.inv_mass = (0..n).map(|i| if fixed(i) { 0.0 } else { 1.0 / p.mass[i] }).collect();
+        p.inv_inertia = (0..n).map(|i| if fixed(i) { 0.0 } else { 1.0 / p.inertia[i] }).collect();
         World {
             particles: p,
             walls: scene.walls.clone(),
             wall_material: scene.walls.iter().map(|w| w.material as u32).collect(),
-            table: PairTable::new(&scene.materials, scene.normal_damping),
-            gravity: scene.gravity,
+            table: PairTable::new(&scene.materials, &scene.pairs, &scene.law),
+            gravity: V3::from_array(scene.gravity),
         }
     }
 }

@@ -99,7 +99,7 @@ fn drop(e: f64, h: f64, steps: u64) -> (Simulation, u64) {
 fn particle_on_a_wall_rebounds_with_e() {
     for e in [0.3, 0.6, 0.9, 1.0] {
         let (mut sim, _) = drop(e, 0.0, 1);
-        sim.world.gravity = [0.0; 3];
+        sim.world.gravity = grains_core::math::V3::ZERO;
         sim.dt = 1e-6; // resolve the contact as finely as the binary test does
         sim.world.particles.position[0][1] = R + 1e-4;
         sim.world.particles.velocity[0][1] = -0.2;

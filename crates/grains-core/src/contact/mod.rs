@@ -1,21 +1,140 @@
-//! Contact laws, composed in a fixed order: geometry → normal → tangential → rolling.
-//! One file per part; [`resolve`] is the only place that lists them.
+//! The contact law, composed of parts chosen in the scene: normal → cohesion → tangential → rolling.
+//! One folder per part, one file per model; [`resolve`] is the only place that composes them.
+//!
+//! How the choice reaches the hot loop: [`ContactLaw`] is a small `Copy` value of enums, the same for
+//! every contact of a run, so each `match` below takes the same branch at every contact and costs a
+//! predicted jump; the linear law's arithmetic is unchanged (measured: `cargo bench --bench lattice`).
 
+pub mod cohesion;
 pub mod normal;
 pub mod rolling;
 pub mod tangential;
 
-use crate::math::{add, dot, scale, sub, V3};
-use crate::scene::{RollingModel, TangentialModel};
+use crate::math::V3;
 use crate::world::PairParams;
 
-/// The models a run uses.
+/// Normal force model (physics.md, "Normal force" and "More contact models").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Models {
-    /// Tangential spring behaviour when sliding.
+pub enum NormalModel {
+    /// Linear spring–dashpot, k_n δ_n + η_n v_n (the tutorial's; default).
+    Linear,
+    /// Hertz, 4/3 E* √R* δ^{3/2} with the LIGGGHTS/EDEM damping.
+    Hertz,
+}
+
+/// Tangential spring model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TangentialModel {
+    /// Linear spring k_t with history (the tutorial's; default).
+    Linear,
+    /// Mindlin no-slip: incremental stiffness S_t = 8 G* √(R* δ).
+    Mindlin,
+}
+
+/// What sliding does to the tangential spring (physics.md, "Tangential force").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlidingModel {
+    /// Cundall–Strack: the spring is cut back so that its force equals the sliding force (default).
+    CundallStrack,
+    /// The tutorial program's behaviour: the spring is reset to zero while sliding.
+    Reset,
+}
+
+/// Rolling resistance model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RollingModel {
+    /// Constant directional torque on the rolling part of the relative rotation (default).
+    Cdt,
+    /// Elastic–plastic spring–dashpot (Ai et al. 2011, model C).
+    Epsd,
+    /// No rolling resistance, whatever the materials say.
+    None,
+}
+
+/// Cohesion model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CohesionModel {
+    /// No cohesion (default).
+    None,
+    /// Simplified JKR (LIGGGHTS `cohesion sjkr`): k_c A while in contact.
+    Sjkr,
+    /// Johnson–Kendall–Roberts on Hertz, with hysteresis.
+    Jkr,
+}
+
+/// Which normal force sizes the CDT rolling torque.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RollingNormalForce {
+    /// The whole normal force |F_n| (default).
+    Total,
+    /// Its elastic part alone (k_n δ_n for the linear law), as LIGGGHTS does.
+    Elastic,
+}
+
+/// How the normal damping follows from the restitution coefficient.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NormalDamping {
+    /// Damping chosen so that a contact which may not pull rebounds with exactly e (default).
+    Exact,
+    /// The textbook damping from β = ln e/√(ln² e + π²) (the tutorial's, LIGGGHTS's); with the no-pull
+    /// clamp the rebound is then above e.
+    Formula,
+}
+
+/// The contact law of a run: one model per part and LIGGGHTS's switches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ContactLaw {
+    /// Normal force model.
+    pub normal: NormalModel,
+    /// Tangential spring model.
     pub tangential: TangentialModel,
+    /// What sliding does to the spring.
+    pub sliding: SlidingModel,
     /// Rolling resistance model.
     pub rolling: RollingModel,
+    /// Cohesion model.
+    pub cohesion: CohesionModel,
+    /// How the normal damping follows from e.
+    pub normal_damping: NormalDamping,
+    /// The normal force may pull (LIGGGHTS); the friction cap is then μ |F_n| of the signed force.
+    pub normal_tension: bool,
+    /// The tangential force has a dashpot (default true; LIGGGHTS's `tangential_damping off` is false).
+    pub tangential_damping: bool,
+    /// The normal force that sizes the CDT torque.
+    pub rolling_normal_force: RollingNormalForce,
+}
+
+impl Default for ContactLaw {
+    fn default() -> Self {
+        ContactLaw {
+            normal: NormalModel::Linear,
+            tangential: TangentialModel::Linear,
+            sliding: SlidingModel::CundallStrack,
+            rolling: RollingModel::Cdt,
+            cohesion: CohesionModel::None,
+            normal_damping: NormalDamping::Exact,
+            normal_tension: false,
+            tangential_damping: true,
+            rolling_normal_force: RollingNormalForce::Total,
+        }
+    }
+}
+
+impl ContactLaw {
+    /// Whether contacts keep more history than the tangential spring (the EPSD rolling spring, the
+    /// JKR bond), stored in [`Aux`] slots.
+    pub fn needs_aux(&self) -> bool {
+        self.rolling == RollingModel::Epsd || self.cohesion == CohesionModel::Jkr
+    }
+}
+
+/// Contact history beyond the tangential spring, kept only when [`ContactLaw::needs_aux`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Aux {
+    /// EPSD rolling spring torque M_k on i, N·m.
+    pub rolling: V3,
+    /// JKR: the contact has formed and holds until the overlap falls to δ_c < 0.
+    pub bonded: bool,
 }
 
 /// Geometry and kinematics of one contact, seen from particle i.
@@ -23,18 +142,24 @@ pub struct Models {
 pub struct ContactInput<'a> {
     /// Unit normal from i's centre towards the partner.
     pub normal: V3,
-    /// Overlap δ_n, m (> 0).
+    /// Overlap δ_n, m (> 0, or ≥ δ_c for a bonded JKR contact).
     pub overlap: f64,
-    /// Relative velocity of i's surface point w.r.t. the partner's, m/s (physics.md, "Contact geometry").
+    /// Relative velocity of i's contact point w.r.t. the partner's, m/s (physics.md, "Contact geometry").
     pub relative_velocity: V3,
     /// Relative angular velocity ω_i − ω_j, rad/s.
     pub relative_angular_velocity: V3,
-    /// Effective mass, kg.
+    /// Effective mass m* = (1/m_i + 1/m_j)⁻¹, kg.
     pub effective_mass: f64,
-    /// Effective radius, m.
+    /// Effective radius R* = (1/r_i + 1/r_j)⁻¹, m (r_i for a wall).
     pub effective_radius: f64,
-    /// Effective moment of inertia (1/I_i + 1/I_j)⁻¹, kg·m².
+    /// CDT: the share of (1/I_i + 1/I_j)⁻¹ this contact may stop in one step, kg·m².
     pub effective_inertia: f64,
+    /// EPSD: rolling inertia I_r = ((I_i + m_i r_i²)⁻¹ + (I_j + m_j r_j²)⁻¹)⁻¹, kg·m².
+    pub rolling_inertia: f64,
+    /// Radius of i, m.
+    pub radius_i: f64,
+    /// Radius of the partner, m (infinite for a wall).
+    pub radius_j: f64,
     /// Material pair parameters.
     pub params: &'a PairParams,
 }
@@ -44,44 +169,69 @@ pub struct ContactInput<'a> {
 pub struct ContactOutput {
     /// Total contact force on i (normal + tangential), N.
     pub force: V3,
-    /// Tangential force on i, N (its torque about i is r_i n × F_t).
+    /// Tangential force on i, N (its torque about i is a_i n × F_t).
     pub tangential: V3,
     /// Rolling resistance torque on i, N·m.
     pub rolling_torque: V3,
-    /// Magnitude of the normal force, N.
+    /// Signed normal force, N: positive pushes the two apart.
     pub normal_force: f64,
 }
 
-/// Resolve one contact: normal spring–dashpot, tangential spring with history `spring` (m), rolling torque.
+/// Resolve one contact: normal force, cohesion, tangential spring `spring` (its meaning depends on the
+/// tangential model, see [`tangential`]), rolling torque; `aux` holds the extra history when the law needs it.
 #[inline(always)]
-pub fn resolve(c: &ContactInput, spring: &mut V3, dt: f64, models: Models) -> ContactOutput {
+pub fn resolve(c: &ContactInput, spring: &mut V3, aux: Option<&mut Aux>, dt: f64, law: ContactLaw) -> ContactOutput {
     let p = c.params;
     let n = c.normal;
     // v_r·n > 0 means approaching, since n points from i to the partner.
-    let vn = dot(c.relative_velocity, n);
-    let k_n = p.normal_stiffness;
-    let eta_n = 2.0 * p.normal_damping_factor * (c.effective_mass * k_n).sqrt();
-    let fn_mag = normal::normal_force(c.overlap, vn, k_n, eta_n);
-    let v_t = sub(c.relative_velocity, scale(n, vn));
-    let k_t = p.tangential_stiffness;
-    let eta_t = 2.0 * p.tangential_damping_factor * (c.effective_mass * k_t).sqrt();
-    let law = tangential::TangentialLaw {
-        stiffness: k_t,
-        damping: eta_t,
-        limit: p.sliding_friction * fn_mag,
-        model: models.tangential,
+    let v_n = c.relative_velocity.dot(n);
+    let normal = match (law.normal, law.cohesion) {
+        (NormalModel::Linear, _) => normal::linear::force(c.overlap, v_n, c.effective_mass, p),
+        (NormalModel::Hertz, CohesionModel::Jkr) => {
+            cohesion::jkr::force(c.overlap, v_n, c.effective_mass, c.effective_radius, p)
+        }
+        (NormalModel::Hertz, _) => normal::hertz::force(c.overlap, v_n, c.effective_mass, c.effective_radius, p),
     };
-    let f_t = tangential::tangential_force(spring, n, v_t, dt, law);
-    let rolling_torque = match models.rolling {
-        RollingModel::Cdt => rolling::cdt_torque(
-            c.relative_angular_velocity,
-            p.rolling_friction,
-            c.effective_radius,
-            fn_mag,
-            c.effective_inertia,
-            dt,
-        ),
-        RollingModel::None => [0.0; 3],
+    // A contact may not pull unless asked (LIGGGHTS) or cohesive (JKR's force is attractive by nature).
+    let mut f_n =
+        if law.normal_tension || law.cohesion == CohesionModel::Jkr { normal.total } else { normal.total.max(0.0) };
+    if law.cohesion == CohesionModel::Sjkr {
+        f_n -= cohesion::sjkr::force(c.overlap, c.radius_i, c.radius_j, p);
+    }
+    let v_t = c.relative_velocity - n * v_n;
+    let limit = p.sliding_friction * f_n.abs();
+    let f_t = match law.tangential {
+        TangentialModel::Linear => tangential::linear::force(spring, n, v_t, dt, c.effective_mass, limit, law, p),
+        TangentialModel::Mindlin => tangential::mindlin::force(spring, c, v_t, dt, limit, law),
     };
-    ContactOutput { force: add(scale(n, -fn_mag), f_t), tangential: f_t, rolling_torque, normal_force: fn_mag }
+    let rolling_torque = match law.rolling {
+        RollingModel::Cdt => {
+            let f = match law.rolling_normal_force {
+                RollingNormalForce::Total => f_n.abs(),
+                RollingNormalForce::Elastic => normal.elastic.abs(),
+            };
+            rolling::cdt::torque(
+                c.relative_angular_velocity,
+                n,
+                p.rolling_friction,
+                c.effective_radius,
+                f,
+                c.effective_inertia,
+                dt,
+            )
+        }
+        RollingModel::Epsd => match aux {
+            Some(a) => rolling::epsd::torque(&mut a.rolling, c, normal.stiffness, f_n.abs(), dt),
+            None => V3::ZERO,
+        },
+        RollingModel::None => V3::ZERO,
+    };
+    ContactOutput { force: n * -f_n + f_t, tangential: f_t, rolling_torque, normal_force: f_n }
+}
+
+/// Whether a JKR contact bonded at the last step still holds at overlap `overlap` (m): down to
+/// δ_c = −(3/4)(π² w² R*/E*²)^{1/3} (physics.md, "Cohesion").
+#[inline]
+pub fn jkr_holds(overlap: f64, effective_radius: f64, p: &PairParams) -> bool {
+    overlap > cohesion::jkr::break_overlap(effective_radius, p.e_star, p.work_of_adhesion)
 }

@@ -14,7 +14,7 @@ pub fn encode(out: &mut Vec<u8>, frame_index: usize, step: u64, time: f64, p: &P
         out,
         "# vtk DataFile Version 3.0\ngrains frame {frame_index}, step {step}, time {time} s\nASCII\nDATASET POLYDATA\nPOINTS {n} float\n"
     );
-    let vec3 = |out: &mut Vec<u8>, v: &[[f64; 3]]| {
+    let vec3 = |out: &mut Vec<u8>, v: &[crate::math::V3]| {
         for x in v {
             pyfloat::push(out, x[0]);
             out.push(b' ');

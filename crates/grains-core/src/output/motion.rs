@@ -3,17 +3,16 @@
 use super::pyfloat;
 use crate::world::Particles;
 
-/// Header of the motion file; with more than one particle an `id` column comes first.
-pub fn header(n_particles: usize) -> &'static str {
-    if n_particles > 1 {
-        "id,step,time,radius,x,y,z,rx,ry,rz\n"
-    } else {
-        "step,time,radius,x,y,z,rx,ry,rz\n"
-    }
+/// Header of the motion file; with more than one particle an `id` column comes first, and with
+/// `velocities` the columns vx, vy, vz (m/s) and wx, wy, wz (rad/s) come last.
+pub fn header(n_particles: usize, velocities: bool) -> String {
+    let id = if n_particles > 1 { "id," } else { "" };
+    let vel = if velocities { ",vx,vy,vz,wx,wy,wz" } else { "" };
+    format!("{id}step,time,radius,x,y,z,rx,ry,rz{vel}\n")
 }
 
-/// Append the rows of one step (one per particle) to `out`.
-pub fn push_rows(out: &mut Vec<u8>, step: u64, time: f64, p: &Particles) {
+/// Append the rows of one step (one per particle) to `out`, with velocities when `velocities`.
+pub fn push_rows(out: &mut Vec<u8>, step: u64, time: f64, p: &Particles, velocities: bool) {
     use std::io::Write;
     let with_id = p.len() > 1;
     for i in 0..p.len() {
@@ -24,8 +23,9 @@ pub fn push_rows(out: &mut Vec<u8>, step: u64, time: f64, p: &Particles) {
         pyfloat::push(out, time);
         out.push(b',');
         pyfloat::push(out, p.radius[i]);
-        for v in [p.position[i], p.rotation[i]] {
-            for c in v {
+        let cols = [p.position[i], p.rotation[i], p.velocity[i], p.angular_velocity[i]];
+        for v in &cols[..if velocities { 4 } else { 2 }] {
+            for c in v.to_array() {
                 out.push(b',');
                 pyfloat::push(out, c);
             }

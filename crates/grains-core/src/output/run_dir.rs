@@ -126,7 +126,8 @@ impl RunWriter {
         let motion = if s.motion {
             let path = dir.join("motion_data.txt");
             let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
-            f.write_all(motion::header(n).as_bytes()).map_err(io(format!("cannot write {}", path.display())))?;
+            f.write_all(motion::header(n, s.motion_velocities).as_bytes())
+                .map_err(io(format!("cannot write {}", path.display())))?;
             Some(f)
         } else {
             None
@@ -179,8 +180,8 @@ impl RunWriter {
         let time = sim.time();
         let s = &self.settings;
         if let Some(f) = self.motion.as_mut() {
-            if step % s.motion_every == 0 {
-                motion::push_rows(&mut self.text, step, time, &sim.world.particles);
+            if step % s.motion_every == 0 || step == self.steps {
+                motion::push_rows(&mut self.text, step, time, &sim.world.particles, s.motion_velocities);
                 if self.text.len() > (1 << 20) {
                     f.write_all(&self.text).map_err(io("cannot write motion_data.txt".into()))?;
                     self.text.clear();
@@ -188,7 +189,7 @@ impl RunWriter {
             }
         }
         if let Some(f) = self.stats.as_mut() {
-            if step % s.stats_every == 0 {
+            if step % s.stats_every == 0 || step == self.steps {
                 let st = sim.stats();
                 let t = &mut self.stats_text;
                 let _ = write!(t, "{step},");
@@ -215,17 +216,20 @@ impl RunWriter {
                 }
             }
         }
-        if step % s.output_frequency == 0 && step < self.steps {
-            self.write_frame(sim)?;
+        // Frames at the multiples of output_frequency, and the end state in the .vtp series; the legacy
+        // series keeps the tutorial's layout (formats.md: iterations / output_frequency files).
+        let regular = step % s.output_frequency == 0 && step < self.steps;
+        if regular || step == self.steps {
+            self.write_frame(sim, regular)?;
         }
         Ok(())
     }
 
-    fn write_frame(&mut self, sim: &Simulation) -> Result<(), RunError> {
-        let k = (sim.step / self.settings.output_frequency) as usize;
+    fn write_frame(&mut self, sim: &Simulation, legacy: bool) -> Result<(), RunError> {
+        let k = self.vtp_entries.len().max(self.vtk_entries.len());
         let time = sim.time();
         let p = &sim.world.particles;
-        if self.settings.vtk {
+        if self.settings.vtk && legacy {
             let name = legacy_vtk::file_name(k);
             let mut buf = self.files.buffer();
             legacy_vtk::encode(&mut buf, k, sim.step, time, p);
@@ -301,7 +305,7 @@ impl RunWriter {
 }
 
 /// Bounding box of the particles (centres ± radius), m, padded by 5 % of its size (at least 2 radii).
-fn region(pos: &[[f64; 3]], radius: &[f64]) -> ([f64; 3], [f64; 3]) {
+fn region(pos: &[crate::math::V3], radius: &[f64]) -> ([f64; 3], [f64; 3]) {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     let mut rmax = 0.0f64;

@@ -1,0 +1,32 @@
+//! Constant directional torque, CDT: M = −μ_r R* |F_n| ω̂_roll (physics.md, "Rolling resistance"; Ai,
+//! Chen, Rotter & Ooi 2011, model A).
+
+use super::rolling_part;
+use crate::math::V3;
+
+/// Rolling torque on particle i, N·m, limited to what brings ω_roll to zero in one step
+/// (|M| ≤ I_eff |ω_roll| / Δt) so that it never reverses the rolling.
+/// `relative_angular_velocity` ω_i − ω_j in rad/s, `n` the unit normal, `effective_radius` R* in m,
+/// `normal_force` |F_n| in N, `effective_inertia` this contact's share of (1/I_i + 1/I_j)⁻¹ in kg·m², `dt` in s.
+#[inline(always)]
+pub fn torque(
+    relative_angular_velocity: V3,
+    n: V3,
+    rolling_friction: f64,
+    effective_radius: f64,
+    normal_force: f64,
+    effective_inertia: f64,
+    dt: f64,
+) -> V3 {
+    if rolling_friction == 0.0 {
+        return V3::ZERO;
+    }
+    let w_roll = rolling_part(relative_angular_velocity, n);
+    let w = w_roll.length();
+    if w == 0.0 {
+        return V3::ZERO;
+    }
+    let full = rolling_friction * effective_radius * normal_force;
+    let stop = effective_inertia * w / dt;
+    w_roll * (-full.min(stop) / w)
+}

@@ -1,0 +1,212 @@
+//! Scene files (TOML): what a user writes, checked into a [`Scene`] the engine can run.
+//!
+//! One module per table, each with its keys' documentation beside its parser; [`scene_help`] (printed
+//! by `grains help scene`) joins them. Errors name the file, the line, the key, what is wrong and what
+//! is allowed.
+
+mod locate;
+pub mod materials;
+pub mod output;
+pub mod particles;
+pub mod simulation;
+pub mod walls;
+
+pub use crate::contact::ContactLaw;
+pub use materials::{Material, PairOverride};
+pub use output::{Camera, OutputSettings};
+pub use particles::ParticleInit;
+pub use simulation::Integrator;
+pub use walls::Wall;
+
+use locate::{serde_error, Ctx};
+use serde::Deserialize;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// The tutorial's one-particle case, compiled in (`grains run` with no scene file runs it).
+pub const TUTORIAL_TOML: &str = include_str!("../../../../examples/tutorial.toml");
+
+/// Reference text for every scene key, with its unit, default and source; `grains help scene` prints it.
+pub fn scene_help() -> &'static str {
+    static HELP: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    HELP.get_or_init(|| {
+        let mut s = String::from("grains scene files (TOML). SI units throughout. Keys marked * are required.\n\n");
+        for part in [simulation::HELP, materials::HELP, walls::HELP, particles::HELP, output::HELP] {
+            s.push_str(part);
+            s.push('\n');
+        }
+        s.truncate(s.trim_end().len());
+        s.push('\n');
+        s
+    })
+}
+
+/// A scene file that could not be read or is not a valid scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneError {
+    /// The scene file as the user named it (or `<built-in tutorial>`).
+    pub file: String,
+    /// 1-based line of the offending key or value, when known.
+    pub line: Option<usize>,
+    /// 1-based column, when known.
+    pub column: Option<usize>,
+    /// Dotted key path, e.g. `material[0].density`.
+    pub key: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let Some(l) = self.line {
+            write!(f, ":{l}")?;
+            if let Some(c) = self.column {
+                write!(f, ":{c}")?;
+            }
+        }
+        if self.key.is_empty() {
+            write!(f, ": {}", self.message)
+        } else {
+            write!(f, ": key `{}`: {}", self.key, self.message)
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+// ---------------------------------------------------------------------------------------------
+// The file as written (serde); each table's own spec is in its module.
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    simulation: simulation::SimulationSpec,
+    #[serde(default, rename = "material")]
+    materials: Vec<materials::MaterialSpec>,
+    #[serde(default, rename = "pair")]
+    pairs: Vec<materials::PairSpec>,
+    #[serde(default, rename = "wall")]
+    walls: Vec<walls::WallSpec>,
+    #[serde(default, rename = "particle")]
+    particles: Vec<particles::ParticleSpec>,
+    #[serde(default, rename = "lattice")]
+    lattices: Vec<particles::LatticeSpec>,
+    #[serde(default)]
+    output: output::OutputSpec,
+    #[serde(default)]
+    camera: Option<output::CameraSpec>,
+}
+
+/// A checked scene, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Time step Δt, s.
+    pub time_step: f64,
+    /// Number of steps to run.
+    pub steps: u64,
+    /// Gravitational acceleration, m/s².
+    pub gravity: [f64; 3],
+    /// Time integration scheme.
+    pub integrator: Integrator,
+    /// The contact law: one model per part, and LIGGGHTS's switches.
+    pub law: ContactLaw,
+    /// Largest allowed initial overlap, as a fraction of the smaller radius.
+    pub max_initial_overlap: f64,
+    /// Overlap beyond which the run stops ("exploding overlap"), fraction of the smaller radius.
+    pub max_overlap: f64,
+    /// Neighbour-list skin, as a fraction of the largest radius.
+    pub neighbour_skin: f64,
+    /// Optional domain box (min, max), m: a particle leaving it stops the run as lost.
+    pub domain: Option<([f64; 3], [f64; 3])>,
+    /// Materials.
+    pub materials: Vec<Material>,
+    /// `[[pair]]` values that replace the mean of two materials'.
+    pub pairs: Vec<PairOverride>,
+    /// Walls.
+    pub walls: Vec<Wall>,
+    /// Initial particles.
+    pub particles: ParticleInit,
+    /// Output settings.
+    pub output: OutputSettings,
+    /// Camera for the renderer, if the scene gives one.
+    pub camera: Option<Camera>,
+    /// The scene text as read (copied into the run folder).
+    pub source_text: String,
+    /// The scene file name as the user gave it, or `<built-in tutorial>`.
+    pub source_name: String,
+}
+
+impl Scene {
+    /// Read and check a scene file.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+            file: name.clone(),
+            line: None,
+            column: None,
+            key: String::new(),
+            message: format!("cannot read the scene file: {e}"),
+        })?;
+        Scene::parse(&text, &name)
+    }
+
+    /// The built-in tutorial case.
+    pub fn tutorial() -> Scene {
+        Scene::parse(TUTORIAL_TOML, "<built-in tutorial>").expect("built-in tutorial scene is valid")
+    }
+
+    /// Parse and check scene text; `name` is used in error messages.
+    pub fn parse(text: &str, name: &str) -> Result<Scene, SceneError> {
+        let file: SceneFile = toml::from_str(text).map_err(|e| serde_error(text, name, &e))?;
+        check(&Ctx { text, name }, file)
+    }
+
+    /// Number of particles.
+    pub fn n_particles(&self) -> usize {
+        self.particles.radius.len()
+    }
+
+    /// Walls as the post-processing tools see them.
+    pub fn wall_shapes(&self) -> Vec<crate::frame::WallShape> {
+        self.walls.iter().map(|w| crate::frame::WallShape::Plane { point: w.point, normal: w.normal }).collect()
+    }
+}
+
+/// Default run folder for a scene file: its stem in the current directory.
+pub fn default_out_dir(scene_path: Option<&Path>) -> PathBuf {
+    match scene_path.and_then(|p| p.file_stem()) {
+        Some(stem) => PathBuf::from(stem),
+        None => PathBuf::from("tutorial"),
+    }
+}
+
+/// Check every table, in the order each depends on the one before.
+fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
+    let sim = simulation::check(ctx, &f.simulation)?;
+    let materials = materials::check_materials(ctx, &f.materials, &sim.law)?;
+    let pairs = materials::check_pairs(ctx, &f.pairs, &materials)?;
+    let walls = walls::check(ctx, &f.walls, &materials)?;
+    let particles = particles::check(ctx, &f.particles, &f.lattices, &materials, &walls, sim.max_initial_overlap)?;
+    let output = output::check_output(ctx, &f.output, particles.radius.len())?;
+    let camera = output::check_camera(ctx, &f.camera)?;
+    Ok(Scene {
+        time_step: sim.time_step,
+        steps: sim.steps,
+        gravity: sim.gravity,
+        integrator: sim.integrator,
+        law: sim.law,
+        max_initial_overlap: sim.max_initial_overlap,
+        max_overlap: sim.max_overlap,
+        neighbour_skin: sim.neighbour_skin,
+        domain: sim.domain,
+        materials,
+        pairs,
+        walls,
+        particles,
+        output,
+        camera,
+        source_text: ctx.text.to_string(),
+        source_name: ctx.name.to_string(),
+    })
+}
