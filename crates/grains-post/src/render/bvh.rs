@@ -3,7 +3,7 @@
 //! 10–20 ms for 100 000 spheres), traversed front to back for the nearest hit and in any order for
 //! shadow rays.
 
-use super::math::V3;
+use glam::Vec3;
 
 /// Most spheres in one leaf.
 pub const LEAF_SIZE: usize = 4;
@@ -27,7 +27,7 @@ struct Node {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ball {
     /// Centre, m.
-    pub c: V3,
+    pub c: Vec3,
     /// Radius, m.
     pub r: f32,
 }
@@ -69,7 +69,7 @@ pub struct Hit {
 /// Entry distance of a ray (origin `o`, reciprocal direction `inv`) into the box, if it enters
 /// before `tmax`; slab method (Kay & Kajiya 1986).
 #[inline(always)]
-fn slab(lo: &[f32; 3], hi: &[f32; 3], o: V3, inv: V3, tmax: f32) -> Option<f32> {
+fn slab(lo: &[f32; 3], hi: &[f32; 3], o: Vec3, inv: Vec3, tmax: f32) -> Option<f32> {
     let tx0 = (lo[0] - o.x) * inv.x;
     let tx1 = (hi[0] - o.x) * inv.x;
     let ty0 = (lo[1] - o.y) * inv.y;
@@ -90,7 +90,7 @@ fn slab(lo: &[f32; 3], hi: &[f32; 3], o: V3, inv: V3, tmax: f32) -> Option<f32> 
 /// offset of the centre from the ray (Haines et al., "Precision improvements for ray/sphere
 /// intersection", Ray Tracing Gems, 2019, ch. 7).
 #[inline(always)]
-pub fn ray_sphere(o: V3, d: V3, s: &Ball, tmin: f32) -> Option<f32> {
+pub fn ray_sphere(o: Vec3, d: Vec3, s: &Ball, tmin: f32) -> Option<f32> {
     let oc = o - s.c;
     let b = oc.dot(d);
     let l = oc - d * b;
@@ -118,17 +118,17 @@ impl Bvh {
             let mut work = vec![(0usize, 0usize, n)];
             while let Some((node, start, end)) = work.pop() {
                 let items = &mut index[start..end];
-                let (mut lo, mut hi) = (V3::splat(f32::INFINITY), V3::splat(f32::NEG_INFINITY));
+                let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
                 let (mut clo, mut chi) = (lo, hi);
                 for &i in items.iter() {
                     let b = &balls[i as usize];
-                    lo = lo.min(b.c - V3::splat(b.r));
-                    hi = hi.max(b.c + V3::splat(b.r));
+                    lo = lo.min(b.c - b.r);
+                    hi = hi.max(b.c + b.r);
                     clo = clo.min(b.c);
                     chi = chi.max(b.c);
                 }
-                nodes[node].lo = [lo.x, lo.y, lo.z];
-                nodes[node].hi = [hi.x, hi.y, hi.z];
+                nodes[node].lo = lo.to_array();
+                nodes[node].hi = hi.to_array();
                 let len = end - start;
                 let ext = chi - clo;
                 if len <= LEAF_SIZE || (ext.x <= 0.0 && ext.y <= 0.0 && ext.z <= 0.0) && len <= 64 {
@@ -145,7 +145,7 @@ impl Bvh {
                 };
                 let mid = len / 2;
                 items.select_nth_unstable_by(mid, |&a, &b| {
-                    balls[a as usize].c.get(axis).total_cmp(&balls[b as usize].c.get(axis))
+                    balls[a as usize].c[axis].total_cmp(&balls[b as usize].c[axis])
                 });
                 let left = nodes.len();
                 nodes.push(Node { lo: [0.0; 3], first: 0, hi: [0.0; 3], count: 0 });
@@ -171,11 +171,11 @@ impl Bvh {
     }
 
     /// The nearest sphere hit by the ray from `o` along unit `d` with tmin < t < tmax (m).
-    pub fn nearest(&self, o: V3, d: V3, tmin: f32, tmax: f32, scratch: &mut Scratch) -> Option<Hit> {
+    pub fn nearest(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32, scratch: &mut Scratch) -> Option<Hit> {
         if self.spheres.is_empty() {
             return None;
         }
-        let inv = V3::new(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
+        let inv = d.recip();
         let mut best = tmax;
         let mut slot = u32::MAX;
         // Far children waiting, with the distance at which the ray enters them.
@@ -234,11 +234,11 @@ impl Bvh {
     }
 
     /// True when any sphere blocks the ray from `o` along unit `d` with tmin < t < tmax (m).
-    pub fn occluded(&self, o: V3, d: V3, tmin: f32, tmax: f32, scratch: &mut Scratch) -> bool {
+    pub fn occluded(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32, scratch: &mut Scratch) -> bool {
         if self.spheres.is_empty() {
             return false;
         }
-        let inv = V3::new(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
+        let inv = d.recip();
         let stack = &mut scratch.any;
         stack.clear();
         stack.push(0);
@@ -259,7 +259,7 @@ impl Bvh {
             } else {
                 // Visit first the child on the ray's near side of the split: occluders near
                 // the origin are found soonest.
-                let lower_first = d.get((nd.count & 3) as usize) >= 0.0;
+                let lower_first = d[(nd.count & 3) as usize] >= 0.0;
                 let (first, second) = if lower_first { (nd.first, nd.first + 1) } else { (nd.first + 1, nd.first) };
                 stack.push(second);
                 stack.push(first);
@@ -284,7 +284,7 @@ mod tests {
         };
         (0..n)
             .map(|_| Ball {
-                c: V3::new(next() * 2.0 - 1.0, next() * 2.0 - 1.0, next() * 2.0 - 5.0),
+                c: Vec3::new(next() * 2.0 - 1.0, next() * 2.0 - 1.0, next() * 2.0 - 5.0),
                 r: 0.01 + 0.05 * next(),
             })
             .collect()
@@ -299,13 +299,13 @@ mod tests {
         let mut hits = 0;
         for j in 0..40 {
             for i in 0..40 {
-                let d = V3::new(-0.25 + i as f32 / 80.0, -0.25 + j as f32 / 80.0, -1.0).normalize();
+                let d = Vec3::new(-0.25 + i as f32 / 80.0, -0.25 + j as f32 / 80.0, -1.0).normalize();
                 let brute = balls
                     .iter()
                     .enumerate()
-                    .filter_map(|(k, b)| ray_sphere(V3::default(), d, b, 1e-6).map(|t| (t, k)))
+                    .filter_map(|(k, b)| ray_sphere(Vec3::ZERO, d, b, 1e-6).map(|t| (t, k)))
                     .min_by(|a, b| a.0.total_cmp(&b.0));
-                let got = bvh.nearest(V3::default(), d, 1e-6, f32::INFINITY, &mut scratch);
+                let got = bvh.nearest(Vec3::ZERO, d, 1e-6, f32::INFINITY, &mut scratch);
                 match (brute, got) {
                     (None, None) => {}
                     (Some((t, k)), Some(h)) => {
@@ -315,7 +315,7 @@ mod tests {
                     }
                     other => panic!("mismatch {other:?}"),
                 }
-                assert_eq!(brute.is_some(), bvh.occluded(V3::default(), d, 1e-6, f32::INFINITY, &mut scratch));
+                assert_eq!(brute.is_some(), bvh.occluded(Vec3::ZERO, d, 1e-6, f32::INFINITY, &mut scratch));
             }
         }
         assert!(hits > 100, "too few rays hit anything ({hits}) for the test to mean much");
@@ -324,12 +324,12 @@ mod tests {
     #[test]
     fn small_far_sphere_is_hit_at_the_right_distance() {
         // r = 1 mm at 100 m: the naive discriminant loses all precision in f32.
-        let b = Ball { c: V3::new(0.0, 0.0, -100.0), r: 0.001 };
-        let t = ray_sphere(V3::default(), V3::new(0.0, 0.0, -1.0), &b, 0.0).unwrap();
+        let b = Ball { c: Vec3::new(0.0, 0.0, -100.0), r: 0.001 };
+        let t = ray_sphere(Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0), &b, 0.0).unwrap();
         assert!((t - 99.999).abs() < 1e-4, "{t}");
-        let d = V3::new(0.000_009_9, 0.0, -1.0).normalize(); // passes 0.99 mm from the centre
-        assert!(ray_sphere(V3::default(), d, &b, 0.0).is_some());
-        let d = V3::new(0.000_010_1, 0.0, -1.0).normalize(); // passes 1.01 mm from the centre
-        assert!(ray_sphere(V3::default(), d, &b, 0.0).is_none());
+        let d = Vec3::new(0.000_009_9, 0.0, -1.0).normalize(); // passes 0.99 mm from the centre
+        assert!(ray_sphere(Vec3::ZERO, d, &b, 0.0).is_some());
+        let d = Vec3::new(0.000_010_1, 0.0, -1.0).normalize(); // passes 1.01 mm from the centre
+        assert!(ray_sphere(Vec3::ZERO, d, &b, 0.0).is_none());
     }
 }

@@ -5,7 +5,8 @@
 //! j downwards; its centre is (i + 0.5, j + 0.5). The image plane lies at unit distance along the
 //! view direction and spans ±tan(fov/2) vertically, ±tan(fov/2)·W/H horizontally.
 
-use super::math::{d3, V3};
+use super::math::{from_f64, unit};
+use glam::{DVec3, Vec3};
 
 /// A pinhole camera in world coordinates (double precision), with its image size.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,13 +44,22 @@ impl PinholeCamera {
         if position.iter().chain(look_at.iter()).chain(up.iter()).any(|v| !v.is_finite()) {
             return Err("camera position, look-at point and up direction must be finite numbers".into());
         }
-        let forward = d3::unit(d3::sub(look_at, position))
+        let forward = unit(DVec3::from(look_at) - DVec3::from(position))
             .ok_or_else(|| "camera position and look-at point are the same point".to_string())?;
-        let right = d3::unit(d3::cross(forward, up)).ok_or_else(|| {
+        let right = unit(forward.cross(DVec3::from(up))).ok_or_else(|| {
+            let forward = forward.to_array();
             format!("camera up direction {up:?} is parallel to the view direction {forward:?}; give another --up")
         })?;
-        let up = d3::cross(right, forward);
-        Ok(PinholeCamera { position, forward, right, up, fov_deg, width, height })
+        let up = right.cross(forward);
+        Ok(PinholeCamera {
+            position,
+            forward: forward.to_array(),
+            right: right.to_array(),
+            up: up.to_array(),
+            fov_deg,
+            width,
+            height,
+        })
     }
 
     /// tan(fov/2), the half-height of the image plane at unit distance.
@@ -69,9 +79,9 @@ impl PinholeCamera {
     pub fn ray_basis(&self) -> RayBasis {
         let s = 1.0 / self.focal_px();
         RayBasis {
-            forward: V3::from_f64(self.forward),
-            right: V3::from_f64(self.right) * s as f32,
-            up: V3::from_f64(self.up) * s as f32,
+            forward: from_f64(self.forward),
+            right: from_f64(self.right) * s as f32,
+            up: from_f64(self.up) * s as f32,
             half_w: self.width as f32 * 0.5,
             half_h: self.height as f32 * 0.5,
         }
@@ -88,21 +98,22 @@ impl PinholeCamera {
         width: u32,
         height: u32,
     ) -> Result<PinholeCamera, String> {
-        let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
-        let ext = d3::sub(hi, lo);
+        let (lo, hi) = (DVec3::from(lo), DVec3::from(hi));
+        let centre = 0.5 * (lo + hi);
+        let ext = hi - lo;
         // The image up direction: the scene's up projected on the x–y plane.
-        let up_xy = d3::unit([up[0], up[1], 0.0]).unwrap_or([0.0, 1.0, 0.0]);
-        let right_xy = [up_xy[1], -up_xy[0], 0.0];
+        let up_xy = unit(DVec3::new(up[0], up[1], 0.0)).unwrap_or(DVec3::Y);
+        let right_xy = DVec3::new(up_xy.y, -up_xy.x, 0.0);
         // Half-extents of the box's x–y footprint along image right and up.
-        let half_r = 0.5 * (ext[0] * right_xy[0].abs() + ext[1] * right_xy[1].abs());
-        let half_u = 0.5 * (ext[0] * up_xy[0].abs() + ext[1] * up_xy[1].abs());
+        let half_r = 0.5 * (ext.x * right_xy.x.abs() + ext.y * right_xy.y.abs());
+        let half_u = 0.5 * (ext.x * up_xy.x.abs() + ext.y * up_xy.y.abs());
         let aspect = width as f64 / height.max(1) as f64;
         let tan_half = (fov_deg.to_radians() * 0.5).tan();
         // 12 % margin on each side; a floor for a single point.
         let need = (half_u.max(half_r / aspect) * 1.12).max(1e-6);
         // Fit the front face (largest z) of the box: it is the nearest, so it appears largest.
-        let z = hi[2] + need / tan_half;
-        PinholeCamera::look_at([centre[0], centre[1], z], centre, up_xy, fov_deg, width, height)
+        let z = hi.z + need / tan_half;
+        PinholeCamera::look_at([centre.x, centre.y, z], centre.to_array(), up_xy.to_array(), fov_deg, width, height)
     }
 }
 
@@ -110,11 +121,11 @@ impl PinholeCamera {
 #[derive(Debug, Clone, Copy)]
 pub struct RayBasis {
     /// Unit view direction.
-    pub forward: V3,
+    pub forward: Vec3,
     /// Image right, per pixel.
-    pub right: V3,
+    pub right: Vec3,
     /// Image up, per pixel.
-    pub up: V3,
+    pub up: Vec3,
     /// W/2, pixels.
     pub half_w: f32,
     /// H/2, pixels.
@@ -124,7 +135,7 @@ pub struct RayBasis {
 impl RayBasis {
     /// Unit direction of the ray through image point (px, py), pixels from the top-left corner.
     #[inline]
-    pub fn dir(&self, px: f32, py: f32) -> V3 {
+    pub fn dir(&self, px: f32, py: f32) -> Vec3 {
         (self.forward + self.right * (px - self.half_w) + self.up * (self.half_h - py)).normalize()
     }
 }

@@ -2,8 +2,8 @@
 //! (K. Moreland, "Diverging Color Maps for Scientific Visualization", ISVC 2009), as five sRGB
 //! control points from that paper's table, interpolated linearly between them in linear light.
 
-use super::math::V3;
 use super::texture::rgb8;
+use glam::Vec3;
 
 /// Control points (position in [0, 1], sRGB bytes).
 const COOL_WARM: [(f32, (u8, u8, u8)); 5] = [
@@ -15,7 +15,7 @@ const COOL_WARM: [(f32, (u8, u8, u8)); 5] = [
 ];
 
 /// Colour (linear RGB) at `s` in [0, 1] (clamped; NaN maps to the low end).
-pub fn cool_warm(s: f32) -> V3 {
+pub fn cool_warm(s: f32) -> Vec3 {
     let s = if s.is_nan() { 0.0 } else { s.clamp(0.0, 1.0) };
     for w in COOL_WARM.windows(2) {
         let (a, ca) = w[0];
@@ -45,8 +45,9 @@ mod tests {
 
     #[test]
     fn ends_and_middle_are_moreland_s_colours() {
-        let to8 =
-            |c: V3| [linear_to_srgb(c.x), linear_to_srgb(c.y), linear_to_srgb(c.z)].map(|v| (v * 255.0).round() as i32);
+        let to8 = |c: Vec3| {
+            [linear_to_srgb(c.x), linear_to_srgb(c.y), linear_to_srgb(c.z)].map(|v| (v * 255.0).round() as i32)
+        };
         assert_eq!(to8(cool_warm(0.0)), [59, 76, 192]);
         assert_eq!(to8(cool_warm(0.5)), [221, 221, 221]);
         assert_eq!(to8(cool_warm(1.0)), [180, 4, 38]);

@@ -245,7 +245,7 @@ pub fn run(args: &RenderArgs) -> Result<(), PostError> {
         None => Texture::BeachBall,
     };
     let g = run.scene.gravity;
-    let up = math::d3::unit([-g[0], -g[1], -g[2]]).unwrap_or([0.0, 1.0, 0.0]);
+    let up = math::unit(-glam::DVec3::from(g)).map_or([0.0, 1.0, 0.0], |u| u.to_array());
 
     // Pass 1: bounds (for the automatic camera and the wall region) and the speed range, over
     // every frame to be rendered, so that the view and the colours hold still through the video.

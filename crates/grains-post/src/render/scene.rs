@@ -7,8 +7,9 @@
 use super::bvh::{Ball, Bvh};
 use super::camera::PinholeCamera;
 use super::colormap::{cool_warm, normalise};
-use super::math::{d3, Quat, V3};
+use super::math::{camera_relative, quat_from_wxyz, unit};
 use super::texture::{rgb8, Texture};
+use glam::{DVec3, Quat, Vec3};
 use grains_core::{Frame, WallShape};
 use std::sync::Arc;
 
@@ -71,9 +72,9 @@ impl Bounds {
                 *hi = hi.max(c + r);
             }
             self.max_radius = self.max_radius.max(r);
-            self.min_height = self.min_height.min(d3::dot(p, up) - r);
+            self.min_height = self.min_height.min(DVec3::from(p).dot(DVec3::from(up)) - r);
             if let Some(v) = frame.velocity.get(i) {
-                let s = d3::norm(*v);
+                let s = DVec3::from(*v).length();
                 if s.is_finite() {
                     self.speed.0 = self.speed.0.min(s);
                     self.speed.1 = self.speed.1.max(s);
@@ -143,31 +144,35 @@ impl Setup {
     /// Fix the look of a render from the particle bounds over all its frames, the scene's walls,
     /// gravity (m/s²; up is against it, +y when it is zero) and the camera position (m).
     pub fn new(bounds: &Bounds, walls: &[WallShape], gravity: [f64; 3], paint: Paint, camera: [f64; 3]) -> Setup {
-        let up = d3::unit([-gravity[0], -gravity[1], -gravity[2]]).unwrap_or([0.0, 1.0, 0.0]);
-        let (lo, hi, rmax) =
-            if bounds.is_empty() { ([-0.5; 3], [0.5; 3], 0.1) } else { (bounds.lo, bounds.hi, bounds.max_radius) };
-        let ext = d3::sub(hi, lo);
-        let max_ext = ext[0].max(ext[1]).max(ext[2]).max(2.0 * rmax);
+        let up = unit(-DVec3::from(gravity)).unwrap_or(DVec3::Y);
+        let (lo, hi, rmax) = if bounds.is_empty() {
+            (DVec3::splat(-0.5), DVec3::splat(0.5), 0.1)
+        } else {
+            (DVec3::from(bounds.lo), DVec3::from(bounds.hi), bounds.max_radius)
+        };
+        let max_ext = (hi - lo).max_element().max(2.0 * rmax);
         // Walls reach as far from the particles as the camera is (so a floor runs out under the
         // camera and fills the bottom of the picture) or one particle-cloud size, whichever is
         // more, plus a few radii: enough to read as a floor and to catch the shadows, not an
         // endless plane.
-        let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
-        let cam_dist = d3::norm(d3::sub(camera, centre));
+        let centre = 0.5 * (lo + hi);
+        let cam_dist = (DVec3::from(camera) - centre).length();
         let margin = max_ext.max(if cam_dist.is_finite() { cam_dist } else { 0.0 }) + 4.0 * rmax;
-        let region = (lo.map(|v| v - margin), hi.map(|v| v + margin));
+        let region = ((lo - margin).to_array(), (hi + margin).to_array());
         let mut draw: Vec<WallDraw> = walls
             .iter()
             .filter_map(|w| match w {
-                WallShape::Plane { point, normal } => d3::unit(*normal).map(|n| WallDraw { point: *point, normal: n }),
+                WallShape::Plane { point, normal } => {
+                    unit(DVec3::from(*normal)).map(|n| WallDraw { point: *point, normal: n.to_array() })
+                }
             })
             .collect();
         if draw.is_empty() {
-            let h = if bounds.is_empty() { d3::dot(lo, up) } else { bounds.min_height };
-            draw.push(WallDraw { point: up.map(|u| u * h), normal: up });
+            let h = if bounds.is_empty() { lo.dot(up) } else { bounds.min_height };
+            draw.push(WallDraw { point: (up * h).to_array(), normal: up.to_array() });
         }
         // Tiles of about an eighth of the particle cloud, never smaller than a particle radius.
-        Setup { up, walls: draw, region, tile: nice_length((max_ext / 8.0).max(rmax)), paint }
+        Setup { up: up.to_array(), walls: draw, region, tile: nice_length((max_ext / 8.0).max(rmax)), paint }
     }
 }
 
@@ -175,23 +180,23 @@ impl Setup {
 #[derive(Debug, Clone, Copy)]
 pub struct PlaneR {
     /// A point of the plane, m (camera-relative).
-    pub p: V3,
+    pub p: Vec3,
     /// Unit normal.
-    pub n: V3,
+    pub n: Vec3,
     /// In-plane unit axes for the checker.
-    pub e1: V3,
-    pub e2: V3,
+    pub e1: Vec3,
+    pub e2: Vec3,
     /// Checker phase offset: world coordinates of the camera along e1, e2, in tiles.
     pub phase: (f32, f32),
     /// 1 / tile edge, 1/m.
     pub inv_tile: f32,
     /// Clip box (camera-relative, m); the axis `skip` is not clipped.
-    pub lo: V3,
-    pub hi: V3,
+    pub lo: Vec3,
+    pub hi: Vec3,
     pub skip: usize,
     /// The two checker colours (linear RGB).
-    pub ca: V3,
-    pub cb: V3,
+    pub ca: Vec3,
+    pub cb: Vec3,
 }
 
 /// One frame, ready to trace.
@@ -202,15 +207,15 @@ pub struct RenderScene {
     /// World→body rotation of each sphere, in BVH leaf order.
     pub to_body: Vec<Quat>,
     /// Per-sphere colour (speed mode), in BVH leaf order; empty for textures.
-    pub colour: Vec<V3>,
+    pub colour: Vec<Vec3>,
     /// Texture, when painting by texture.
     pub texture: Option<Arc<Texture>>,
     /// Walls that face the camera.
     pub planes: Vec<PlaneR>,
     /// Unit direction towards the sun.
-    pub sun: V3,
+    pub sun: Vec3,
     /// Unit up.
-    pub up: V3,
+    pub up: Vec3,
     /// Time of the frame, s.
     pub time: f64,
     /// Seconds spent building the BVH.
@@ -220,8 +225,8 @@ pub struct RenderScene {
 impl RenderScene {
     /// Build the frame's geometry relative to `camera`.
     pub fn build(frame: &Frame, setup: &Setup, camera: &PinholeCamera) -> RenderScene {
-        let cam = camera.position;
-        let rel = |p: [f64; 3]| V3::from_f64(d3::sub(p, cam));
+        let cam = DVec3::from(camera.position);
+        let rel = |p: [f64; 3]| camera_relative(p, cam);
         let n = frame.len();
         let mut balls = Vec::with_capacity(n);
         let mut keep = Vec::with_capacity(n);
@@ -238,7 +243,7 @@ impl RenderScene {
         let bvh_seconds = t0.elapsed().as_secs_f64();
         let src = |slot: usize| keep[bvh.index[slot] as usize];
         let to_body = (0..bvh.len())
-            .map(|k| frame.orientation.get(src(k)).map(|q| Quat::from_wxyz(*q).conjugate()).unwrap_or(Quat::IDENTITY))
+            .map(|k| frame.orientation.get(src(k)).map(|q| quat_from_wxyz(*q).conjugate()).unwrap_or(Quat::IDENTITY))
             .collect();
         let (colour, texture) = match &setup.paint {
             Paint::Texture(t) => (Vec::new(), Some(t.clone())),
@@ -246,27 +251,27 @@ impl RenderScene {
                 (0..bvh.len())
                     .map(|k| {
                         let v = frame.velocity.get(src(k)).copied().unwrap_or([0.0; 3]);
-                        cool_warm(normalise(d3::norm(v), *lo, *hi))
+                        cool_warm(normalise(DVec3::from(v).length(), *lo, *hi))
                     })
                     .collect(),
                 None,
             ),
         };
 
-        let up = setup.up;
+        let up = DVec3::from(setup.up);
         let planes = setup
             .walls
             .iter()
-            .filter(|w| d3::dot(w.normal, d3::sub(cam, w.point)) > 0.0)
+            .filter(|w| DVec3::from(w.normal).dot(cam - DVec3::from(w.point)) > 0.0)
             .map(|w| {
-                let n = w.normal;
+                let n = DVec3::from(w.normal);
                 let skip = (0..3).max_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs())).unwrap_or(1);
                 // In-plane axes: any vector not along n, then the cross products.
-                let helper = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] };
-                let e1 = d3::unit(d3::cross(helper, n)).unwrap_or([1.0, 0.0, 0.0]);
-                let e2 = d3::cross(n, e1);
+                let helper = if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Z };
+                let e1 = unit(helper.cross(n)).unwrap_or(DVec3::X);
+                let e2 = n.cross(e1);
                 let inv_tile = 1.0 / setup.tile;
-                let is_floor = d3::dot(n, up) > 0.7;
+                let is_floor = n.dot(up) > 0.7;
                 let (ca, cb) = if is_floor {
                     (rgb8(206, 204, 200), rgb8(170, 168, 166))
                 } else {
@@ -274,10 +279,10 @@ impl RenderScene {
                 };
                 PlaneR {
                     p: rel(w.point),
-                    n: V3::from_f64(n),
-                    e1: V3::from_f64(e1),
-                    e2: V3::from_f64(e2),
-                    phase: ((d3::dot(cam, e1) * inv_tile) as f32, (d3::dot(cam, e2) * inv_tile) as f32),
+                    n: n.as_vec3(),
+                    e1: e1.as_vec3(),
+                    e2: e2.as_vec3(),
+                    phase: ((cam.dot(e1) * inv_tile) as f32, (cam.dot(e2) * inv_tile) as f32),
                     inv_tile: inv_tile as f32,
                     lo: rel(setup.region.0),
                     hi: rel(setup.region.1),
@@ -290,17 +295,17 @@ impl RenderScene {
 
         // The sun: high, a little behind the camera and to its left, so shadows fall down, away
         // and to the right, and the lit side faces the viewer.
-        let back = [-camera.forward[0], -camera.forward[1], -camera.forward[2]];
-        let left = [-camera.right[0], -camera.right[1], -camera.right[2]];
-        let sun = d3::unit(d3::add_scaled(d3::add_scaled(up, back, 0.6), left, 0.45)).unwrap_or(up);
+        let back = -DVec3::from(camera.forward);
+        let left = -DVec3::from(camera.right);
+        let sun = unit(up + back * 0.6 + left * 0.45).unwrap_or(up);
         RenderScene {
             bvh,
             to_body,
             colour,
             texture,
             planes,
-            sun: V3::from_f64(sun),
-            up: V3::from_f64(up),
+            sun: sun.as_vec3(),
+            up: up.as_vec3(),
             time: frame.time,
             bvh_seconds,
         }

@@ -4,9 +4,10 @@
 
 use super::bvh::Scratch;
 use super::camera::PinholeCamera;
-use super::math::{floor_i, V3};
+use super::math::floor_i;
 use super::scene::{PlaneR, RenderScene};
 use super::texture::{linear_to_srgb, rgb8};
+use glam::Vec3;
 use rayon::prelude::*;
 
 /// Sun irradiance on a surface facing it (linear units; 1 = full white).
@@ -76,14 +77,14 @@ impl SrgbLut {
 
 /// What a primary ray sees.
 struct Sample {
-    colour: V3,
+    colour: Vec3,
     sphere: bool,
 }
 
 /// Ray–plane: distance along unit `d` from the origin (camera) to the front face of `pl`, if the
 /// hit lies in its clip box and before `tmax`.
 #[inline]
-fn hit_plane(pl: &PlaneR, d: V3, tmax: f32) -> Option<f32> {
+fn hit_plane(pl: &PlaneR, d: Vec3, tmax: f32) -> Option<f32> {
     let dn = d.dot(pl.n);
     if dn >= -1e-7 {
         return None;
@@ -94,7 +95,7 @@ fn hit_plane(pl: &PlaneR, d: V3, tmax: f32) -> Option<f32> {
     }
     let x = d * t;
     for k in 0..3 {
-        if k != pl.skip && (x.get(k) < pl.lo.get(k) || x.get(k) > pl.hi.get(k)) {
+        if k != pl.skip && (x[k] < pl.lo[k] || x[k] > pl.hi[k]) {
             return None;
         }
     }
@@ -103,7 +104,7 @@ fn hit_plane(pl: &PlaneR, d: V3, tmax: f32) -> Option<f32> {
 
 /// Background: a soft studio gradient from the horizon to the zenith.
 #[inline]
-fn sky(scene: &RenderScene, d: V3) -> V3 {
+fn sky(scene: &RenderScene, d: Vec3) -> Vec3 {
     let h = d.dot(scene.up);
     let horizon = rgb8(226, 229, 236);
     if h >= 0.0 {
@@ -116,8 +117,8 @@ fn sky(scene: &RenderScene, d: V3) -> V3 {
 /// Trace one primary ray from the camera along unit `d`; `pixel_angle` is the angular size of a
 /// pixel (rad), used to fade the floor checker where tiles get smaller than pixels.
 #[inline]
-fn trace(scene: &RenderScene, d: V3, pixel_angle: f32, scratch: &mut Scratch) -> Sample {
-    let o = V3::default();
+fn trace(scene: &RenderScene, d: Vec3, pixel_angle: f32, scratch: &mut Scratch) -> Sample {
+    let o = Vec3::ZERO;
     let sphere_hit = scene.bvh.nearest(o, d, 0.0, f32::INFINITY, scratch);
     let mut tmax = sphere_hit.map_or(f32::INFINITY, |h| h.t);
     let mut plane = None;
@@ -128,7 +129,7 @@ fn trace(scene: &RenderScene, d: V3, pixel_angle: f32, scratch: &mut Scratch) ->
         }
     }
     let l = scene.sun;
-    let ambient = |n: V3| SKY * (0.7 + 0.3 * n.dot(scene.up));
+    let ambient = |n: Vec3| SKY * (0.7 + 0.3 * n.dot(scene.up));
     if let Some(pl) = plane {
         let x = d * tmax;
         let ndl = pl.n.dot(l).max(0.0);
@@ -154,7 +155,7 @@ fn trace(scene: &RenderScene, d: V3, pixel_angle: f32, scratch: &mut Scratch) ->
     let x = d * h.t;
     let n = ((x - ball.c) * (1.0 / ball.r)).normalize();
     let base = match &scene.texture {
-        Some(tex) => tex.sample(scene.to_body[h.slot as usize].rotate(n)),
+        Some(tex) => tex.sample(scene.to_body[h.slot as usize] * n),
         None => scene.colour[h.slot as usize],
     };
     let ndl = n.dot(l).max(0.0);
@@ -165,8 +166,9 @@ fn trace(scene: &RenderScene, d: V3, pixel_angle: f32, scratch: &mut Scratch) ->
     };
     let mut c = base * (SUN * lit + ambient(n));
     if lit > 0.0 {
-        let half = (l - d).normalize();
-        c += V3::splat(SPECULAR * n.dot(half).max(0.0).powi(SHININESS));
+        // l − d is zero only for a view ray pointing straight at the sun: no highlight then, not NaN.
+        let half = (l - d).normalize_or_zero();
+        c += SPECULAR * n.dot(half).max(0.0).powi(SHININESS);
     }
     Sample { colour: c, sphere: true }
 }
@@ -183,7 +185,7 @@ pub fn render(scene: &RenderScene, camera: &PinholeCamera, samples: u32) -> Rend
     rgb.par_chunks_mut(w * 3).zip(coverage.par_chunks_mut(w)).enumerate().for_each(|(j, (row, cov))| {
         let mut scratch = Scratch::new();
         for i in 0..w {
-            let mut acc = V3::default();
+            let mut acc = Vec3::ZERO;
             let mut hits = 0u32;
             for (sx, sy) in sample_offsets(samples, i as u32, j as u32) {
                 let d = basis.dir(i as f32 + sx, j as f32 + sy);

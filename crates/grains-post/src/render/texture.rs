@@ -8,14 +8,15 @@
 //!
 //! An image is an equirectangular map: u runs along its width, v = 1 is its top row.
 
-use super::math::{floor_i, V3};
+use super::math::floor_i;
 use crate::PostError;
+use glam::Vec3;
 use std::f32::consts::PI;
 use std::path::Path;
 
 /// Longitude/latitude texture coordinates of a unit body-frame direction (see the module doc).
 #[inline]
-pub fn sphere_uv(n: V3) -> (f32, f32) {
+pub fn sphere_uv(n: Vec3) -> (f32, f32) {
     let u = if n.x == 0.0 && n.y == 0.0 { 0.0 } else { 0.5 - n.x.atan2(n.y) / (2.0 * PI) };
     let v = 1.0 - n.z.clamp(-1.0, 1.0).acos() / PI;
     (u.rem_euclid(1.0), v)
@@ -43,8 +44,8 @@ pub fn linear_to_srgb(c: f32) -> f32 {
 }
 
 /// An sRGB byte colour as linear light.
-pub fn rgb8(r: u8, g: u8, b: u8) -> V3 {
-    V3::new(srgb_to_linear(r as f32 / 255.0), srgb_to_linear(g as f32 / 255.0), srgb_to_linear(b as f32 / 255.0))
+pub fn rgb8(r: u8, g: u8, b: u8) -> Vec3 {
+    Vec3::new(srgb_to_linear(r as f32 / 255.0), srgb_to_linear(g as f32 / 255.0), srgb_to_linear(b as f32 / 255.0))
 }
 
 /// What is painted on the spheres.
@@ -65,15 +66,17 @@ pub struct ImageTexture {
     /// Height, pixels.
     pub height: usize,
     /// Row-major pixels, top row first, linear RGB.
-    pub texels: Vec<V3>,
+    pub texels: Vec<Vec3>,
 }
 
 impl ImageTexture {
     /// From sRGB bytes (row-major RGB, top row first).
     pub fn from_rgb8(width: usize, height: usize, rgb: &[u8]) -> ImageTexture {
         let lut: Vec<f32> = (0..256).map(|i| srgb_to_linear(i as f32 / 255.0)).collect();
-        let texels =
-            rgb.chunks_exact(3).map(|p| V3::new(lut[p[0] as usize], lut[p[1] as usize], lut[p[2] as usize])).collect();
+        let texels = rgb
+            .chunks_exact(3)
+            .map(|p| Vec3::new(lut[p[0] as usize], lut[p[1] as usize], lut[p[2] as usize]))
+            .collect();
         ImageTexture { width, height, texels }
     }
 
@@ -91,7 +94,7 @@ impl ImageTexture {
     }
 
     /// Bilinear sample at (u, v); u wraps, v is clamped.
-    pub fn sample(&self, u: f32, v: f32) -> V3 {
+    pub fn sample(&self, u: f32, v: f32) -> Vec3 {
         let (w, h) = (self.width, self.height);
         let x = u * w as f32 - 0.5;
         let y = (1.0 - v) * h as f32 - 0.5;
@@ -114,14 +117,14 @@ const GORES: [(u8, u8, u8); 6] =
     [(220, 40, 40), (250, 200, 30), (40, 90, 210), (245, 245, 240), (40, 170, 70), (245, 130, 30)];
 
 /// The beach ball's colours in linear light, converted once: gores, cap, seam.
-fn beach_palette() -> &'static ([V3; 6], V3, V3) {
-    static PALETTE: std::sync::OnceLock<([V3; 6], V3, V3)> = std::sync::OnceLock::new();
-    PALETTE.get_or_init(|| (GORES.map(|(r, g, b)| rgb8(r, g, b)), rgb8(250, 250, 250), V3::splat(0.02)))
+fn beach_palette() -> &'static ([Vec3; 6], Vec3, Vec3) {
+    static PALETTE: std::sync::OnceLock<([Vec3; 6], Vec3, Vec3)> = std::sync::OnceLock::new();
+    PALETTE.get_or_init(|| (GORES.map(|(r, g, b)| rgb8(r, g, b)), rgb8(250, 250, 250), Vec3::splat(0.02)))
 }
 
 impl Texture {
     /// Colour (linear RGB) at the unit body-frame direction `n`.
-    pub fn sample(&self, n: V3) -> V3 {
+    pub fn sample(&self, n: Vec3) -> Vec3 {
         let (u, v) = sphere_uv(n);
         match self {
             Texture::Image(img) => img.sample(u, v),
@@ -131,7 +134,7 @@ impl Texture {
 }
 
 /// The built-in beach-ball pattern.
-fn beach_ball(n: V3, u: f32) -> V3 {
+fn beach_ball(n: Vec3, u: f32) -> Vec3 {
     let (gores, white, dark) = beach_palette();
     let dark = *dark;
     let z = n.z.abs();
@@ -171,17 +174,17 @@ mod tests {
     #[test]
     fn uv_convention_matches_the_documented_one() {
         // +y: u = 1/2, on the equator (v = 1/2); +x: u = 1/4; −y: u = 0; +z pole: v = 1.
-        let (u, v) = sphere_uv(V3::new(0.0, 1.0, 0.0));
+        let (u, v) = sphere_uv(Vec3::new(0.0, 1.0, 0.0));
         assert!((u - 0.5).abs() < 1e-6 && (v - 0.5).abs() < 1e-6, "{u} {v}");
-        let (u, _) = sphere_uv(V3::new(1.0, 0.0, 0.0));
+        let (u, _) = sphere_uv(Vec3::new(1.0, 0.0, 0.0));
         assert!((u - 0.25).abs() < 1e-6, "{u}");
-        let (u, _) = sphere_uv(V3::new(-1.0, 0.0, 0.0));
+        let (u, _) = sphere_uv(Vec3::new(-1.0, 0.0, 0.0));
         assert!((u - 0.75).abs() < 1e-6, "{u}");
-        let (_, v) = sphere_uv(V3::new(0.0, 0.0, 1.0));
+        let (_, v) = sphere_uv(Vec3::new(0.0, 0.0, 1.0));
         assert!((v - 1.0).abs() < 1e-6);
         // 45° colatitude → v = 3/4.
         let h = std::f32::consts::FRAC_1_SQRT_2;
-        let (_, v) = sphere_uv(V3::new(h, 0.0, h));
+        let (_, v) = sphere_uv(Vec3::new(h, 0.0, h));
         assert!((v - 0.75).abs() < 1e-6, "{v}");
     }
 
