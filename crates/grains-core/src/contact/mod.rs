@@ -102,6 +102,9 @@ pub struct ContactLaw {
     pub tangential_damping: bool,
     /// The normal force that sizes the CDT torque.
     pub rolling_normal_force: RollingNormalForce,
+    /// CDT as LIGGGHTS computes it: along ω_rel/|ω_rel| with the normal part removed afterwards, and
+    /// no limit that stops it reversing the rolling.
+    pub cdt_liggghts: bool,
 }
 
 impl Default for ContactLaw {
@@ -116,6 +119,7 @@ impl Default for ContactLaw {
             normal_tension: false,
             tangential_damping: true,
             rolling_normal_force: RollingNormalForce::Total,
+            cdt_liggghts: false,
         }
     }
 }
@@ -210,15 +214,12 @@ pub fn resolve(c: &ContactInput, spring: &mut V3, aux: Option<&mut Aux>, dt: f64
                 RollingNormalForce::Total => f_n.abs(),
                 RollingNormalForce::Elastic => normal.elastic.abs(),
             };
-            rolling::cdt::torque(
-                c.relative_angular_velocity,
-                n,
-                p.rolling_friction,
-                c.effective_radius,
-                f,
-                c.effective_inertia,
-                dt,
-            )
+            let (w, mu_r, r) = (c.relative_angular_velocity, p.rolling_friction, c.effective_radius);
+            if law.cdt_liggghts {
+                rolling::cdt::torque_liggghts(w, n, mu_r, r, f)
+            } else {
+                rolling::cdt::torque(w, n, mu_r, r, f, c.effective_inertia, dt)
+            }
         }
         RollingModel::Epsd => match aux {
             Some(a) => rolling::epsd::torque(&mut a.rolling, c, normal.stiffness, f_n.abs(), dt),

@@ -50,14 +50,18 @@ pub(crate) const HELP: &str = r#"[simulation]
                                  "formula": β = ln e/√(ln²e + π²) as the tutorial and LIGGGHTS write it
                                  (with the no-pull clamp the rebound is then above e: 0.397 for e = 0.3).
                                  e = 0 gives critical damping in both.
-  LIGGGHTS `hooke/stiffness` switches (with integrator = "velocity_verlet" and normal_damping = "formula"
-  a two-sphere LIGGGHTS deck gives the same trajectories):
+  LIGGGHTS `hooke/stiffness` switches (with integrator = "velocity_verlet", normal_damping = "formula"
+  and rolling_cdt = "liggghts", a two-sphere LIGGGHTS deck gives the same trajectories to 1e-6):
   normal_tension        –        true: the normal force is not clamped at zero (damping may pull), and
                                  the friction cap is μ|F_n| of the signed force. Default false.
   tangential_damping    –        false: no tangential dashpot (LIGGGHTS's `tangential_damping off`).
                                  Default true.
   rolling_normal_force  –        the |F_n| in the CDT torque: "total" (default) or "elastic" (k_n δ_n
                                  alone, as LIGGGHTS).
+  rolling_cdt           –        "grains" (default): CDT on the rolling part of ω_rel, never reversing
+                                 it; "liggghts": along ω_rel/|ω_rel| with its normal part removed
+                                 afterwards (so twisting weakens it), and no limit (it chatters about
+                                 rest), as LIGGGHTS 3.8's rolling_model_cdt.
   max_initial_overlap   –        largest overlap allowed at the start, as a fraction of the radius
                                  (default 0.01); more is an error.
   max_overlap           –        overlap that stops the run as exploding, fraction of the smaller
@@ -94,6 +98,8 @@ pub(crate) struct SimulationSpec {
     tangential_damping: Option<bool>,
     #[serde(default)]
     rolling_normal_force: Option<String>,
+    #[serde(default)]
+    rolling_cdt: Option<String>,
     #[serde(default)]
     max_initial_overlap: Option<f64>,
     #[serde(default)]
@@ -201,6 +207,8 @@ pub(crate) fn check(ctx: &Ctx, s: &SimulationSpec) -> Result<SimulationSettings,
         d.rolling_normal_force,
         &[("total", RollingNormalForce::Total), ("elastic", RollingNormalForce::Elastic)],
     )?;
+    let cdt_liggghts =
+        ctx.choice(&key("rolling_cdt"), &s.rolling_cdt, false, &[("grains", false), ("liggghts", true)])?;
     let law = ContactLaw {
         normal,
         tangential,
@@ -211,6 +219,7 @@ pub(crate) fn check(ctx: &Ctx, s: &SimulationSpec) -> Result<SimulationSettings,
         normal_tension: s.normal_tension.unwrap_or(d.normal_tension),
         tangential_damping: s.tangential_damping.unwrap_or(d.tangential_damping),
         rolling_normal_force,
+        cdt_liggghts,
     };
     let max_initial_overlap =
         ctx.non_negative(&key("max_initial_overlap"), s.max_initial_overlap.unwrap_or(0.01), "max_initial_overlap")?;

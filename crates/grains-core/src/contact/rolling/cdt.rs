@@ -30,3 +30,22 @@ pub fn torque(
     let stop = effective_inertia * w / dt;
     w_roll * (-full.min(stop) / w)
 }
+
+/// LIGGGHTS 3.8's CDT (`rolling_model_cdt.h`), N·m: −μ_r R* |F_n| ω_rel/|ω_rel| with its component along
+/// `n` removed afterwards, so twisting shrinks it; nothing stops it reversing the rolling (it chatters
+/// about rest). For decks moved over from LIGGGHTS (`rolling_cdt = "liggghts"`).
+#[inline(always)]
+pub fn torque_liggghts(
+    relative_angular_velocity: V3,
+    n: V3,
+    rolling_friction: f64,
+    effective_radius: f64,
+    normal_force: f64,
+) -> V3 {
+    let w = relative_angular_velocity.length();
+    if w == 0.0 || rolling_friction == 0.0 {
+        return V3::ZERO;
+    }
+    let m = relative_angular_velocity * (-rolling_friction * effective_radius * normal_force / w);
+    m - n * m.dot(n)
+}
