@@ -1,6 +1,6 @@
 //! The time step: neighbours → contacts → integrate, in this order (one place lists the stages).
 
-use crate::contact::{jkr_holds, resolve, Aux, CohesionModel, ContactInput, ContactLaw, NormalModel};
+use crate::contact::{jkr_holds, resolve, Aux, CohesionModel, ContactInput, ContactLaw, NormalModel, RollingModel};
 use crate::error::PhysicsError;
 use crate::frame::Frame;
 use crate::integrate::{drift, kick, kick_drift};
@@ -615,8 +615,20 @@ fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
         rayon::join(|| pair_pass(c, i0, mid, left), || pair_pass(c, mid, i1, right));
         return;
     }
+    // The default linear law gets its own copy of the loop with the law known at compile time, so that
+    // its choices fold away and it runs as fast as a hand-written linear law.
+    if c.s.law.is_plain_linear() {
+        pair_rows(c, ContactLaw::PLAIN_LINEAR, i0, i1, out);
+    } else {
+        pair_rows(c, c.s.law, i0, i1, out);
+    }
+}
+
+/// The loop of [`pair_pass`] over rows `i0..i1` with contact law `law`.
+#[inline(always)]
+fn pair_rows(c: &PairCtx, law: ContactLaw, i0: usize, i1: usize, out: PairOut) {
     let base = c.start[i0] as usize;
-    let jkr = c.s.law.cohesion == CohesionModel::Jkr;
+    let jkr = law.cohesion == CohesionModel::Jkr;
     for i in i0..i1 {
         let (xi, ri) = (c.s.pos[i], c.s.rad[i]);
         let mut f_row = V3::ZERO;
@@ -650,6 +662,7 @@ fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
             }
             let ti = touching_pair(
                 c,
+                law,
                 i,
                 j,
                 k,
@@ -676,6 +689,7 @@ fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
 #[allow(clippy::too_many_arguments)]
 fn touching_pair(
     c: &PairCtx,
+    law: ContactLaw,
     i: usize,
     j: usize,
     k: usize,
@@ -708,7 +722,11 @@ fn touching_pair(
         effective_mass: effective_from_inverse(s.inv_mass[i], s.inv_mass[j]),
         effective_radius: effective_radius(rad[i], rad[j]),
         effective_inertia: effective_from_inverse(share(i), share(j)),
-        rolling_inertia: effective_from_inverse(s.inv_rolling_inertia(i), s.inv_rolling_inertia(j)),
+        rolling_inertia: if law.rolling == RollingModel::Epsd {
+            effective_from_inverse(s.inv_rolling_inertia(i), s.inv_rolling_inertia(j))
+        } else {
+            0.0
+        },
         radius_i: rad[i],
         radius_j: rad[j],
         params: s.table.get(s.mat[i], s.mat[j]),
@@ -716,9 +734,9 @@ fn touching_pair(
     let out = match aux {
         Some(a) => {
             a.bonded = true;
-            resolve(&input, spring, Some(a), s.dt, s.law)
+            resolve(&input, spring, Some(a), s.dt, law)
         }
-        None => resolve(&input, spring, None, s.dt, s.law),
+        None => resolve(&input, spring, None, s.dt, law),
     };
     *f = out.force;
     // Torques a_i n × F_t on i and a_j n × F_t on j (j feels −F_t at the arm −a_j n).
@@ -801,10 +819,21 @@ fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
         rayon::join(|| gather_pass(c, i0, mid, left), || gather_pass(c, mid, i1, right));
         return;
     }
+    if c.s.law.is_plain_linear() {
+        gather_rows(c, ContactLaw::PLAIN_LINEAR, i0, i1, out);
+    } else {
+        gather_rows(c, c.s.law, i0, i1, out);
+    }
+}
+
+/// The loop of [`gather_pass`] over particles `i0..i1` with contact law `law` (see [`pair_pass`]).
+#[inline(always)]
+fn gather_rows(c: &GatherCtx, law: ContactLaw, i0: usize, i1: usize, out: GatherOut) {
+    let nw = c.walls.len().max(1);
     let l = c.list;
     let (pf, pov) = (c.pair_force, c.pair_overlap);
     let s = c.s;
-    let jkr = s.law.cohesion == CohesionModel::Jkr;
+    let jkr = law.cohesion == CohesionModel::Jkr;
     for i in i0..i1 {
         let slot = i - i0;
         // This particle's row was summed by the pair pass, in the same order a loop here would take.
@@ -854,7 +883,11 @@ fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
                 effective_mass: effective_from_inverse(s.inv_mass[i], 0.0),
                 effective_radius: r,
                 effective_inertia: effective_from_inverse(s.inv_inertia[i] * c.contacts_before[i].max(1) as f64, 0.0),
-                rolling_inertia: effective_from_inverse(s.inv_rolling_inertia(i), 0.0),
+                rolling_inertia: if law.rolling == RollingModel::Epsd {
+                    effective_from_inverse(s.inv_rolling_inertia(i), 0.0)
+                } else {
+                    0.0
+                },
                 radius_i: r,
                 radius_j: f64::INFINITY,
                 params,
@@ -862,7 +895,7 @@ fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
             if let Some(a) = aux.as_deref_mut() {
                 a.bonded = true;
             }
-            let res = resolve(&input, spring, aux, s.dt, s.law);
+            let res = resolve(&input, spring, aux, s.dt, law);
             f += res.force;
             t += n.cross(res.tangential) * arm + res.rolling_torque;
             count += 1;

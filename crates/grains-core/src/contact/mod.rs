@@ -2,8 +2,10 @@
 //! One folder per part, one file per model; [`resolve`] is the only place that composes them.
 //!
 //! How the choice reaches the hot loop: [`ContactLaw`] is a small `Copy` value of enums, the same for
-//! every contact of a run, so each `match` below takes the same branch at every contact and costs a
-//! predicted jump; the linear law's arithmetic is unchanged (measured: `cargo bench --bench lattice`).
+//! every contact of a run. The force passes run one copy of their loop for the default linear law,
+//! with [`ContactLaw::PLAIN_LINEAR`] a constant so that every `match` below folds away, and one copy
+//! with the law read at run time, where each `match` takes the same, predicted branch at every contact
+//! (measured side by side: `cargo bench --bench lattice`).
 
 pub mod cohesion;
 pub mod normal;
@@ -109,22 +111,31 @@ pub struct ContactLaw {
 
 impl Default for ContactLaw {
     fn default() -> Self {
-        ContactLaw {
-            normal: NormalModel::Linear,
-            tangential: TangentialModel::Linear,
-            sliding: SlidingModel::CundallStrack,
-            rolling: RollingModel::Cdt,
-            cohesion: CohesionModel::None,
-            normal_damping: NormalDamping::Exact,
-            normal_tension: false,
-            tangential_damping: true,
-            rolling_normal_force: RollingNormalForce::Total,
-            cdt_liggghts: false,
-        }
+        ContactLaw::PLAIN_LINEAR
     }
 }
 
 impl ContactLaw {
+    /// The default law as the hot loop sees it (the damping rules are baked into the pair table).
+    pub const PLAIN_LINEAR: ContactLaw = ContactLaw {
+        normal: NormalModel::Linear,
+        tangential: TangentialModel::Linear,
+        sliding: SlidingModel::CundallStrack,
+        rolling: RollingModel::Cdt,
+        cohesion: CohesionModel::None,
+        normal_damping: NormalDamping::Exact,
+        normal_tension: false,
+        tangential_damping: true,
+        rolling_normal_force: RollingNormalForce::Total,
+        cdt_liggghts: false,
+    };
+
+    /// Whether the contact loop may run as [`ContactLaw::PLAIN_LINEAR`]: every choice it reads matches.
+    pub fn is_plain_linear(&self) -> bool {
+        let p = ContactLaw::PLAIN_LINEAR;
+        ContactLaw { normal_damping: p.normal_damping, tangential_damping: p.tangential_damping, ..*self } == p
+    }
+
     /// Whether contacts keep more history than the tangential spring (the EPSD rolling spring, the
     /// JKR bond), stored in [`Aux`] slots.
     pub fn needs_aux(&self) -> bool {

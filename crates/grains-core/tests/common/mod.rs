@@ -24,3 +24,15 @@ pub fn run(sim: &mut Simulation, steps: u64, mut f: impl FnMut(&Simulation)) {
         f(sim);
     }
 }
+
+/// Step `sim` until `f` returns true after a step, or `max_steps` are done; the steps taken.
+pub fn run_until(sim: &mut Simulation, max_steps: u64, mut f: impl FnMut(&Simulation) -> bool) -> u64 {
+    sim.compute_forces().unwrap();
+    for k in 1..=max_steps {
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+        if f(sim) {
+            return k;
+        }
+    }
+    max_steps
+}
