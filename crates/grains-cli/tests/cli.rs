@@ -249,3 +249,53 @@ fn an_interrupted_run_leaves_only_whole_readable_files() {
         assert!(d.join("box").join(format!(".{name}.tmp")).exists(), "{name} is not being written");
     }
 }
+
+#[test]
+fn every_series_ends_with_the_state_at_the_last_step() {
+    // 25 steps, frames every 10: the .vtp series holds steps 0, 10, 20 and the end state 25; motion and
+    // stats rows reach step 25 although 25 is no multiple of their intervals.
+    let d = temp("end-state");
+    let scene = GOOD
+        .replace("steps = 10", "steps = 25")
+        .replace("[[particle]]", "[output]\noutput_frequency = 10\nmotion_every = 4\nstats_every = 10\n\n[[particle]]");
+    std::fs::write(d.join("end.toml"), scene).unwrap();
+    let out = grains(&["run", "end.toml"], &d);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let run = grains_post::RunDir::open(&d.join("end")).unwrap_or_else(|e| panic!("{e}"));
+    let steps: Vec<u64> = (0..run.frames.len()).map(|k| run.read_frame(k).unwrap().step).collect();
+    assert_eq!(steps, [0, 10, 20, 25]);
+    let last = run.read_frame(3).unwrap();
+    assert!((last.time - 25.0 * 1e-5).abs() < 1e-15, "{}", last.time);
+    let last_row = |name: &str| {
+        let text = std::fs::read_to_string(d.join("end").join(name)).unwrap();
+        text.lines().last().unwrap().split(',').next().unwrap().to_string()
+    };
+    assert_eq!(last_row("motion_data.txt"), "25");
+    assert_eq!(last_row("stats.csv"), "25");
+    // The legacy series keeps the tutorial's layout: the multiples of output_frequency below `steps`.
+    let series = std::fs::read_to_string(d.join("end/output/ptcl.vtk.series")).unwrap();
+    assert_eq!(series.matches("\"name\"").count(), 3, "{series}");
+}
+
+#[test]
+fn contact_law_keys_are_checked_with_the_file_line_and_what_is_allowed() {
+    expect_error("steps = 10", "steps = 10\nnormal = \"hooke\"", 4, "simulation.normal", "allowed: linear, hertz");
+    expect_error("steps = 10", "steps = 10\nrolling = \"epsd2\"", 4, "simulation.rolling", "allowed: cdt, epsd, none");
+    expect_error("steps = 10", "steps = 10\ncohesion = \"jkr\"", 4, "simulation.cohesion", "needs normal = \"hertz\"");
+    // Hertz needs moduli; a material with only a stiffness is refused, naming what it needs.
+    expect_error("steps = 10", "steps = 10\nnormal = \"hertz\"", 7, "material[0]", "youngs_modulus");
+    expect_error(
+        "sliding_friction = 0.3",
+        "sliding_friction = 0.3\npoisson_ratio = 0.7",
+        12,
+        "material[0].poisson_ratio",
+        "[0, 0.5)",
+    );
+    expect_error(
+        "[[particle]]",
+        "[[pair]]\nmaterials = [\"m\", \"steel\"]\n\n[[particle]]",
+        14,
+        "pair[0].materials",
+        "no material named `steel`",
+    );
+}
