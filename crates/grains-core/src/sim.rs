@@ -713,15 +713,17 @@ fn touching_pair(
     // The rolling torque of each contact may stop at most its share of the relative rotation (shared by
     // the contacts of the last step), so several contacts together never reverse it.
     let share = |i: usize| s.inv_inertia[i] * c.contacts[i].max(1) as f64;
+    let m_eff = effective_from_inverse(s.inv_mass[i], s.inv_mass[j]);
     let v_r = s.vel[i] - s.vel[j] + (omg[i] * a_i + omg[j] * a_j).cross(n);
     let input = ContactInput {
         normal: n,
         overlap,
         relative_velocity: v_r,
         relative_angular_velocity: omg[i] - omg[j],
-        effective_mass: effective_from_inverse(s.inv_mass[i], s.inv_mass[j]),
+        effective_mass: m_eff,
+        sqrt_effective_mass: m_eff.sqrt(),
         effective_radius: effective_radius(rad[i], rad[j]),
-        effective_inertia: effective_from_inverse(share(i), share(j)),
+        inverse_inertia_share: share(i) + share(j),
         rolling_inertia: if law.rolling == RollingModel::Epsd {
             effective_from_inverse(s.inv_rolling_inertia(i), s.inv_rolling_inertia(j))
         } else {
@@ -874,15 +876,17 @@ fn gather_rows(c: &GatherCtx, law: ContactLaw, i0: usize, i1: usize, out: Gather
             // n from the sphere centre to the wall; the wall is a partner of infinite mass and radius,
             // and the arm reaches the middle of the overlap, a = r − δ/2.
             let n = -V3::from_array(wall.normal);
+            let m_eff = effective_from_inverse(s.inv_mass[i], 0.0);
             let arm = r - 0.5 * overlap;
             let input = ContactInput {
                 normal: n,
                 overlap,
                 relative_velocity: s.vel[i] + (s.omg[i] * arm).cross(n),
                 relative_angular_velocity: s.omg[i],
-                effective_mass: effective_from_inverse(s.inv_mass[i], 0.0),
+                effective_mass: m_eff,
+                sqrt_effective_mass: m_eff.sqrt(),
                 effective_radius: r,
-                effective_inertia: effective_from_inverse(s.inv_inertia[i] * c.contacts_before[i].max(1) as f64, 0.0),
+                inverse_inertia_share: s.inv_inertia[i] * c.contacts_before[i].max(1) as f64,
                 rolling_inertia: if law.rolling == RollingModel::Epsd {
                     effective_from_inverse(s.inv_rolling_inertia(i), 0.0)
                 } else {

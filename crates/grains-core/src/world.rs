@@ -128,6 +128,10 @@ pub struct PairParams {
     pub restitution: f64,
     /// Normal damping factor β̃_n ≥ 0 of the chosen normal law and damping rule, dimensionless.
     pub normal_damping_factor: f64,
+    /// 2 β̃_n √k_n of the linear law, N·s/(m·√kg): η_n = this × √m*.
+    pub normal_damping_scale: f64,
+    /// 2 β_t √k_t of the linear tangential spring, N·s/(m·√kg): η_t = this × √m*.
+    pub tangential_damping_scale: f64,
     /// Tangential damping factor −ln e/√(π² + ln² e), or 0 without a tangential dashpot, dimensionless.
     pub tangential_damping_factor: f64,
     /// Sliding friction μ, dimensionless.
@@ -168,14 +172,19 @@ impl PairParams {
             (NormalDamping::Exact, NormalModel::Linear, false) => no_tension_damping_factor(e),
             (NormalDamping::Exact, NormalModel::Hertz, tension) => hertz_damping::exact_damping_factor(e, tension),
         };
+        let normal_stiffness = mean(a.normal_stiffness.unwrap_or(0.0), b.normal_stiffness.unwrap_or(0.0));
+        let tangential_stiffness = mean(a.tangential_stiffness.unwrap_or(0.0), b.tangential_stiffness.unwrap_or(0.0));
+        let tangential_damping_factor = if law.tangential_damping { damping_factor(e) } else { 0.0 };
         PairParams {
-            normal_stiffness: mean(a.normal_stiffness.unwrap_or(0.0), b.normal_stiffness.unwrap_or(0.0)),
-            tangential_stiffness: mean(a.tangential_stiffness.unwrap_or(0.0), b.tangential_stiffness.unwrap_or(0.0)),
+            normal_stiffness,
+            tangential_stiffness,
+            normal_damping_scale: 2.0 * normal_damping_factor * normal_stiffness.sqrt(),
+            tangential_damping_scale: 2.0 * tangential_damping_factor * tangential_stiffness.sqrt(),
             e_star,
             g_star,
             restitution: e,
             normal_damping_factor,
-            tangential_damping_factor: if law.tangential_damping { damping_factor(e) } else { 0.0 },
+            tangential_damping_factor,
             sliding_friction: pick(o.sliding_friction, a.sliding_friction, b.sliding_friction),
             rolling_friction: pick(o.rolling_friction, a.rolling_friction, b.rolling_friction),
             rolling_damping: pick(o.rolling_damping, a.rolling_damping, b.rolling_damping),

@@ -165,10 +165,13 @@ pub struct ContactInput<'a> {
     pub relative_angular_velocity: V3,
     /// Effective mass m* = (1/m_i + 1/m_j)⁻¹, kg.
     pub effective_mass: f64,
+    /// √m*, √kg (the linear dashpots are 2 β √k √m*: one square root per contact).
+    pub sqrt_effective_mass: f64,
     /// Effective radius R* = (1/r_i + 1/r_j)⁻¹, m (r_i for a wall).
     pub effective_radius: f64,
-    /// CDT: the share of (1/I_i + 1/I_j)⁻¹ this contact may stop in one step, kg·m².
-    pub effective_inertia: f64,
+    /// CDT: c_i/I_i + c_j/I_j with c the partners' contact counts, 1/(kg·m²): this contact may stop
+    /// the share (c_i/I_i + c_j/I_j)⁻¹ of the relative rotation in one step.
+    pub inverse_inertia_share: f64,
     /// EPSD: rolling inertia I_r = ((I_i + m_i r_i²)⁻¹ + (I_j + m_j r_j²)⁻¹)⁻¹, kg·m².
     pub rolling_inertia: f64,
     /// Radius of i, m.
@@ -201,7 +204,7 @@ pub fn resolve(c: &ContactInput, spring: &mut V3, aux: Option<&mut Aux>, dt: f64
     // v_r·n > 0 means approaching, since n points from i to the partner.
     let v_n = c.relative_velocity.dot(n);
     let normal = match (law.normal, law.cohesion) {
-        (NormalModel::Linear, _) => normal::linear::force(c.overlap, v_n, c.effective_mass, p),
+        (NormalModel::Linear, _) => normal::linear::force(c.overlap, v_n, c.sqrt_effective_mass, p),
         (NormalModel::Hertz, CohesionModel::Jkr) => {
             cohesion::jkr::force(c.overlap, v_n, c.effective_mass, c.effective_radius, p)
         }
@@ -216,7 +219,7 @@ pub fn resolve(c: &ContactInput, spring: &mut V3, aux: Option<&mut Aux>, dt: f64
     let v_t = c.relative_velocity - n * v_n;
     let limit = p.sliding_friction * f_n.abs();
     let f_t = match law.tangential {
-        TangentialModel::Linear => tangential::linear::force(spring, n, v_t, dt, c.effective_mass, limit, law, p),
+        TangentialModel::Linear => tangential::linear::force(spring, c, v_t, dt, limit, law),
         TangentialModel::Mindlin => tangential::mindlin::force(spring, c, v_t, dt, limit, law),
     };
     let rolling_torque = match law.rolling {
@@ -229,7 +232,7 @@ pub fn resolve(c: &ContactInput, spring: &mut V3, aux: Option<&mut Aux>, dt: f64
             if law.cdt_liggghts {
                 rolling::cdt::torque_liggghts(w, n, mu_r, r, f)
             } else {
-                rolling::cdt::torque(w, n, mu_r, r, f, c.effective_inertia, dt)
+                rolling::cdt::torque(w, n, mu_r, r, f, c.inverse_inertia_share, dt)
             }
         }
         RollingModel::Epsd => match aux {

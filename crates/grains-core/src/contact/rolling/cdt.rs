@@ -7,7 +7,8 @@ use crate::math::V3;
 /// Rolling torque on particle i, N·m, limited to what brings ω_roll to zero in one step
 /// (|M| ≤ I_eff |ω_roll| / Δt) so that it never reverses the rolling.
 /// `relative_angular_velocity` ω_i − ω_j in rad/s, `n` the unit normal, `effective_radius` R* in m,
-/// `normal_force` |F_n| in N, `effective_inertia` this contact's share of (1/I_i + 1/I_j)⁻¹ in kg·m², `dt` in s.
+/// `normal_force` |F_n| in N, `inverse_inertia_share` c_i/I_i + c_j/I_j in 1/(kg·m²) (this contact may stop
+/// the share (c_i/I_i + c_j/I_j)⁻¹ of the rotation; c the contact counts), `dt` in s.
 #[inline(always)]
 pub fn torque(
     relative_angular_velocity: V3,
@@ -15,7 +16,7 @@ pub fn torque(
     rolling_friction: f64,
     effective_radius: f64,
     normal_force: f64,
-    effective_inertia: f64,
+    inverse_inertia_share: f64,
     dt: f64,
 ) -> V3 {
     if rolling_friction == 0.0 {
@@ -27,8 +28,9 @@ pub fn torque(
         return V3::ZERO;
     }
     let full = rolling_friction * effective_radius * normal_force;
-    let stop = effective_inertia * w / dt;
-    w_roll * (-full.min(stop) / w)
+    // |M| = min(full, I_share w/Δt), compared without dividing (the limit binds only near rest).
+    let scale = if full * dt * inverse_inertia_share <= w { full / w } else { 1.0 / (dt * inverse_inertia_share) };
+    w_roll * -scale
 }
 
 /// LIGGGHTS 3.8's CDT (`rolling_model_cdt.h`), N·m: −μ_r R* |F_n| ω_rel/|ω_rel| with its component along

@@ -1,26 +1,17 @@
-//! Linear tangential spring–dashpot with history: F_t = −k_t δ_t − η_t v_t, η_t = 2 β_t √(m* k_t),
+//! Linear tangential spring–dashpot with history: F_t = −k_t δ_t − η_t v_t, η_t = 2 β_t √k_t √m*,
 //! capped at μ|F_n| (physics.md, "Tangential force"; Cundall & Strack 1979).
 
 use super::{rotate_into_plane, slide};
-use crate::contact::{ContactLaw, SlidingModel};
+use crate::contact::{ContactInput, ContactLaw, SlidingModel};
 use crate::math::V3;
-use crate::world::PairParams;
 
 /// Advance the spring `spring` (δ_t, m) by v_t Δt (`tangential_velocity` m/s, `dt` s) and return the
-/// tangential force on i, N; `limit` is μ|F_n| (N), `effective_mass` m* (kg).
+/// tangential force on i, N; `limit` is μ|F_n| (N).
 #[inline(always)]
-pub fn force(
-    spring: &mut V3,
-    n: V3,
-    tangential_velocity: V3,
-    dt: f64,
-    effective_mass: f64,
-    limit: f64,
-    law: ContactLaw,
-    p: &PairParams,
-) -> V3 {
+pub fn force(spring: &mut V3, c: &ContactInput, tangential_velocity: V3, dt: f64, limit: f64, law: ContactLaw) -> V3 {
+    let (p, n) = (c.params, c.normal);
     let k_t = p.tangential_stiffness;
-    let eta_t = 2.0 * p.tangential_damping_factor * (effective_mass * k_t).sqrt();
+    let eta_t = p.tangential_damping_scale * c.sqrt_effective_mass;
     let s = rotate_into_plane(*spring, n) + tangential_velocity * dt;
     let trial = s * -k_t - tangential_velocity * eta_t;
     match slide(trial, limit) {
