@@ -179,6 +179,29 @@ fn help_scene_lists_every_key_with_units() {
     {
         assert!(text.contains(key), "{key} missing from `grains help scene`");
     }
+    // Issue 6's keys, each with its unit or choices.
+    for key in [
+        "normal ",
+        "\"hertz\"",
+        "\"mindlin\"",
+        "\"epsd\"",
+        "\"sjkr\"",
+        "\"jkr\"",
+        "normal_tension",
+        "tangential_damping",
+        "rolling_normal_force",
+        "rolling_cdt",
+        "youngs_modulus        Pa",
+        "poisson_ratio",
+        "rolling_damping",
+        "cohesion_energy_density J/m³",
+        "work_of_adhesion      J/m²",
+        "[[pair]]",
+        "fixed",
+        "motion_velocities",
+    ] {
+        assert!(text.contains(key), "{key} missing from `grains help scene`");
+    }
 }
 
 #[test]
