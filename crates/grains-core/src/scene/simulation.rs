@@ -36,7 +36,7 @@ pub(crate) const HELP: &str = r#"[simulation]
                                  of ω_i − ω_j, never reversing it (Ai et al. 2011, model A);
                                  "epsd": elastic–plastic spring–dashpot, k_r = 2.25 k_n μ_r² R*², cap
                                  μ_r R* |F_n|, damping rolling_damping (Ai et al. 2011, model C;
-                                 LIGGGHTS `epsd2`); "none". Spin about the contact normal is not rolling
+                                 LIGGGHTS `epsd`); "none". Spin about the contact normal is not rolling
                                  and is never braked.
   cohesion              –        "none" (default); "sjkr": attraction k_c·A while in contact, A the area
                                  of the circle where the two surfaces intersect (LIGGGHTS `sjkr`), k_c =

@@ -1,5 +1,6 @@
 //! Elastic–plastic spring–dashpot rolling resistance, EPSD (physics.md, "Rolling: EPSD"; Ai, Chen,
-//! Rotter & Ooi 2011, model C; LIGGGHTS `epsd2`):
+//! Rotter & Ooi 2011, model C; LIGGGHTS `epsd`, which with Hertz takes the secant F_n/δ for k_n where
+//! grains takes the current stiffness S_n, as physics.md says):
 //! M_k ← M_k − k_r ω_roll Δt, k_r = 2.25 k_n μ_r² R*², |M_k| ≤ M_max = μ_r R* |F_n|;
 //! M_d = −η_r ω_roll, η_r = 2 η*_r √(I_r k_r), only while |M_k| < M_max.
 
