@@ -322,3 +322,48 @@ fn contact_law_keys_are_checked_with_the_file_line_and_what_is_allowed() {
         "no material named `steel`",
     );
 }
+
+#[test]
+fn a_hertz_scene_with_a_rigid_wall_runs_from_the_command_line() {
+    // A rigid wall material (E = inf) meets only particles: the time-step check must not see the
+    // wall–wall pair's infinite stiffness. Expectation: exit 0 and a completed run.log.
+    let d = temp("hertz-rigid");
+    let scene = r#"[simulation]
+time_step = 1e-6
+steps = 200
+gravity = [0.0, -9.81, 0.0]
+normal = "hertz"
+tangential = "mindlin"
+
+[[material]]
+name = "glass"
+density = 2500.0
+youngs_modulus = 7e10
+poisson_ratio = 0.25
+restitution = 0.5
+sliding_friction = 0.3
+
+[[material]]
+name = "rigid"
+density = 1.0
+youngs_modulus = inf
+poisson_ratio = 0.3
+restitution = 0.5
+sliding_friction = 0.3
+
+[[wall]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+material = "rigid"
+
+[[particle]]
+radius = 0.01
+position = [0.0, 0.01, 0.0]
+velocity = [0.1, -0.1, 0.0]
+material = "glass"
+"#;
+    std::fs::write(d.join("h.toml"), scene).unwrap();
+    let out = grains(&["run", "h.toml"], &d);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::read_to_string(d.join("h/run.log")).unwrap().contains("status: completed"));
+}

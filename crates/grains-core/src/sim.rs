@@ -46,7 +46,21 @@ impl TimeStepLimits {
         }
         // Two equal particles have m_eff = m/2; a particle on a wall has m_eff = m.
         let m_eff = if p.radius.len() > 1 { 0.5 * m_min } else { m_min };
-        let all = table.all();
+        // Only pairs that can touch: a particle's material with a particle's or a wall's (a rigid wall
+        // material with itself has E* = ∞ but never meets itself).
+        let n_mat = scene.materials.len();
+        let mut used = vec![(false, false); n_mat];
+        for &m in &p.material {
+            used[m].0 = true;
+        }
+        for w in &scene.walls {
+            used[w.material].1 = true;
+        }
+        let all: Vec<&crate::world::PairParams> = (0..n_mat)
+            .flat_map(|a| (0..n_mat).map(move |b| (a, b)))
+            .filter(|&(a, b)| used[a].0 && (used[b].0 || used[b].1))
+            .map(|(a, b)| table.get(a as u32, b as u32))
+            .collect();
         let zeta_of = |q: &crate::world::PairParams| match law.normal {
             NormalModel::Linear => q.normal_damping_factor,
             // The Hertz dashpot 2√(5/6) β̃ √(S_n m*) is a damping ratio √(5/6) β̃ of the stiffness S_n.
