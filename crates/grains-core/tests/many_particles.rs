@@ -39,19 +39,22 @@ fn a_thousand_particle_lattice_settles_at_rest_inside_its_box() {
 }
 
 fn run_with_threads(threads: usize, dir: &Path) {
-    let mut scene = box_scene();
+    let scene = box_scene();
     // 10 × 10 × 30 = 3000 particles: above the size where loops go parallel.
-    scene.steps = 400;
-    scene.output.output_frequency = 100;
-    scene.output.stats_every = 10;
-    let text = scene
+    let text: String = scene
         .source_text
         .replace("max = [0.115, 0.115, 0.115]", "max = [0.115, 0.325, 0.115]")
         .replace("point = [0.0, 0.2, 0.0]", "point = [0.0, 0.4, 0.0]")
-        .replace("steps = 50000", "steps = 400")
-        .replace("output_frequency = 500", "output_frequency = 100");
+        .lines()
+        .map(|l| match l.split('=').next().map(str::trim) {
+            Some("steps") => "steps = 400\n".to_string(),
+            Some("output_frequency") => "output_frequency = 100\n".to_string(),
+            _ => format!("{l}\n"),
+        })
+        .collect();
     let scene = Scene::parse(&text, "threads-test").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(scene.n_particles(), 3000);
+    assert_eq!((scene.steps, scene.output.output_frequency), (400, 100));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         run_scene(
