@@ -573,6 +573,16 @@ struct PairOut<'a> {
     row_count: &'a mut [u32],
 }
 
+/// The extra history of slot `k` when the law keeps it (a constant `None` for the plain linear law).
+#[inline(always)]
+fn aux_slot(law: ContactLaw, aux: &mut [Aux], k: usize) -> Option<&mut Aux> {
+    if law.needs_aux() {
+        aux.get_mut(k)
+    } else {
+        None
+    }
+}
+
 /// Split an optional per-slot array (empty when not kept) at slot `k`.
 fn split_opt<T>(a: &mut [T], k: usize) -> (&mut [T], &mut [T]) {
     if a.is_empty() {
@@ -665,7 +675,7 @@ fn pair_rows(c: &PairCtx, law: ContactLaw, i0: usize, i1: usize, out: PairOut) {
                 // anything, so most pairs write nothing).
                 if out.overlap[s] != 0.0 {
                     out.spring[s] = V3::ZERO;
-                    if let Some(a) = out.aux.get_mut(s) {
+                    if let Some(a) = aux_slot(law, out.aux, s) {
                         *a = Aux::default();
                     }
                     out.force[s] = V3::ZERO;
@@ -682,7 +692,7 @@ fn pair_rows(c: &PairCtx, law: ContactLaw, i0: usize, i1: usize, out: PairOut) {
                 k,
                 d,
                 dist2,
-                (&mut out.spring[s], out.aux.get_mut(s)),
+                (&mut out.spring[s], aux_slot(law, out.aux, s)),
                 [&mut out.force[s], &mut out.torque_j[s]],
                 &mut out.overlap[s],
             );
@@ -871,7 +881,7 @@ fn gather_rows(c: &GatherCtx, law: ContactLaw, i0: usize, i1: usize, out: Gather
             let wall = &c.walls[w];
             let h = slot * nw + w;
             let spring = &mut out.wall_spring[h];
-            let mut aux = out.wall_aux.get_mut(h);
+            let mut aux = aux_slot(law, out.wall_aux, h);
             let r = s.rad[i];
             let overlap = r - (s.pos[i] - V3::from_array(wall.point)).dot(V3::from_array(wall.normal));
             let params = s.table.get(s.mat[i], c.wall_material[w]);
