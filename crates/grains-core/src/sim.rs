@@ -413,6 +413,14 @@ impl Simulation {
             };
             gather_pass(&ctx, 0, n, out);
         }
+        if self.step == 0 && !self.forces_ready {
+            // The evaluation at step 0 (for the first frame, and velocity Verlet's first half kick) sets
+            // up forces without advancing the history, as LIGGGHTS's setup does: otherwise a contact
+            // present at the start would count its first Δt of sliding twice.
+            self.list.spring.iter_mut().for_each(|s| *s = V3::ZERO);
+            self.wall_spring.iter_mut().for_each(|s| *s = V3::ZERO);
+            self.list.aux.iter_mut().chain(self.wall_aux.iter_mut()).for_each(|a| a.rolling = V3::ZERO);
+        }
         self.forces_ready = true;
 
         let k = failed_pair.into_inner();

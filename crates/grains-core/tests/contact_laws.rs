@@ -469,3 +469,22 @@ fn a_pair_table_sets_friction_and_restitution_between_two_materials() {
     // 5/7 of v₀ remains (physics.md).
     assert!((sim.world.particles.velocity[0].x - 5.0 / 7.0 * v0).abs() < 0.01 * v0);
 }
+
+#[test]
+fn the_step_0_evaluation_does_not_advance_the_tangential_spring() {
+    // A sphere starting in contact with the floor, sliding slowly along x, sticking (μ = 1), no tangential
+    // dashpot (e = 1): one step later its spring holds one increment v Δt, so F_x = −k_t v Δt (LIGGGHTS's
+    // setup does not update history either); counting the step-0 evaluation too would give twice that.
+    let (k_t, v, dt) = (8e3, 0.01, 1e-5);
+    let text = format!(
+        "[simulation]\ntime_step = {dt:e}\nsteps = 1\n\
+         [[material]]\nname = \"m\"\ndensity = 1000\nnormal_stiffness = 1e4\ntangential_stiffness = {k_t:e}\nrestitution = 1\nsliding_friction = 1\n\
+         [[wall]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\
+         [[particle]]\nradius = 0.01\nposition = [0, 0.009999, 0]\nvelocity = [{v}, 0, 0]\n"
+    );
+    let mut sim = Simulation::new(&scene(&text));
+    run(&mut sim, 1, |_| {});
+    let f = sim.world.particles.force[0];
+    let expected = -k_t * v * dt;
+    assert!((f.x - expected).abs() < 1e-6 * expected.abs(), "F_x = {} N, expected {expected} N", f.x);
+}
