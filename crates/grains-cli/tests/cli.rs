@@ -314,6 +314,16 @@ fn contact_law_keys_are_checked_with_the_file_line_and_what_is_allowed() {
         "material[0].poisson_ratio",
         "[0, 0.5)",
     );
+    // A JKR bond that would outlast the Verlet list's skin (very soft, very sticky): refused, with the fix.
+    let d = temp("jkr-reach");
+    let text = GOOD
+        .replace("steps = 10", "steps = 10\nnormal = \"hertz\"\ncohesion = \"jkr\"")
+        .replace("normal_stiffness = 1e4", "youngs_modulus = 1e3\npoisson_ratio = 0.3\nwork_of_adhesion = 10");
+    std::fs::write(d.join("jkr.toml"), text).unwrap();
+    let out = grains(&["run", "jkr.toml"], &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("simulation.neighbour_skin") && err.contains("raise neighbour_skin above"), "{err}");
     expect_error(
         "[[particle]]",
         "[[pair]]\nmaterials = [\"m\", \"steel\"]\n\n[[particle]]",

@@ -188,6 +188,7 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
     let pairs = materials::check_pairs(ctx, &f.pairs, &materials)?;
     let walls = walls::check(ctx, &f.walls, &materials)?;
     let particles = particles::check(ctx, &f.particles, &f.lattices, &materials, &walls, sim.max_initial_overlap)?;
+    check_jkr_reach(ctx, &sim, &materials, &pairs, &particles)?;
     let output = output::check_output(ctx, &f.output, particles.radius.len())?;
     let camera = output::check_camera(ctx, &f.camera)?;
     Ok(Scene {
@@ -209,4 +210,39 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
         source_text: ctx.text.to_string(),
         source_name: ctx.name.to_string(),
     })
+}
+
+/// A bonded JKR contact holds to a separation of |δ_c| past touching; the Verlet list keeps it only while
+/// that is inside the skin, so refuse a scene whose largest |δ_c| (largest R*: a particle on a wall) is not.
+fn check_jkr_reach(
+    ctx: &Ctx,
+    sim: &simulation::SimulationSettings,
+    materials: &[Material],
+    pairs: &[PairOverride],
+    particles: &ParticleInit,
+) -> Result<(), SceneError> {
+    if sim.law.cohesion != crate::contact::CohesionModel::Jkr {
+        return Ok(());
+    }
+    let r_max = particles.radius.iter().cloned().fold(0.0, f64::max);
+    let skin = sim.neighbour_skin * r_max;
+    let table = crate::world::PairTable::new(materials, pairs, &sim.law);
+    let reach = table
+        .all()
+        .iter()
+        .filter(|p| p.e_star > 0.0 && p.work_of_adhesion > 0.0)
+        .map(|p| -crate::contact::cohesion::jkr::break_overlap(r_max, p.e_star, p.work_of_adhesion))
+        .fold(0.0, f64::max);
+    if reach >= skin {
+        return Err(ctx.err(
+            &[locate::Seg::Key("simulation"), locate::Seg::Key("neighbour_skin")],
+            format!(
+                "JKR contacts hold until the surfaces are {reach:.3e} m apart, beyond the neighbour-list skin \
+                 {skin:.3e} m (neighbour_skin = {} × the largest radius); raise neighbour_skin above {:.3}",
+                sim.neighbour_skin,
+                reach / r_max
+            ),
+        ));
+    }
+    Ok(())
 }
