@@ -49,14 +49,11 @@ pub struct DriftReport {
     pub moved_far: bool,
 }
 
-/// v += (F/m + g) h, ω += T/I h for one particle (`h` in s); a fixed particle (1/m = 0) keeps its
-/// velocity and feels no gravity.
+/// v += (F/m + g) h, ω += T/I h for one particle (`h` in s). A fixed particle (1/m = 0, 1/I = 0) keeps
+/// its ω here; its velocity is put back by [`pin_fixed`] (so the sweep needs no branch).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn kick_one(v: &mut V3, w: &mut V3, f: V3, t: V3, inv_m: f64, inv_i: f64, g: V3, h: f64) {
-    if inv_m == 0.0 {
-        return;
-    }
     *v += (f * inv_m + g) * h;
     *w += t * (h * inv_i);
 }
@@ -168,5 +165,18 @@ fn rotate_orientation(q: DQuat, w: V3, dt: f64) -> DQuat {
         r.normalize()
     } else {
         r
+    }
+}
+
+/// Put the fixed particles `fixed` (index, given velocity in m/s) back on their given velocity after a
+/// kick gave them gravity; when that kick was fused with a drift of `drifted` s (see [`kick_drift`]),
+/// also take back the extra distance it moved them. Fixed particles are few: no sweep over all.
+pub fn pin_fixed(p: &mut Particles, fixed: &[(u32, V3)], drifted: f64) {
+    for &(i, v0) in fixed {
+        let i = i as usize;
+        if drifted > 0.0 {
+            p.position[i] -= (p.velocity[i] - v0) * drifted;
+        }
+        p.velocity[i] = v0;
     }
 }

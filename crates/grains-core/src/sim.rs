@@ -3,7 +3,7 @@
 use crate::contact::{jkr_holds, resolve, Aux, CohesionModel, ContactInput, ContactLaw, NormalModel, RollingModel};
 use crate::error::PhysicsError;
 use crate::frame::Frame;
-use crate::integrate::{drift, kick, kick_drift};
+use crate::integrate::{drift, kick, kick_drift, pin_fixed};
 use crate::math::{quat_to_wxyz, V3};
 use crate::neighbour::{parallel, NeighbourList};
 use crate::scene::{Integrator, Scene};
@@ -159,6 +159,8 @@ pub struct Simulation {
     wall_near: Vec<u32>,
     /// Contact counts of the previous force evaluation (shares of the rolling-torque limit).
     contacts_before: Vec<u32>,
+    /// Fixed particles (index, given velocity in m/s): put back after every kick.
+    fixed: Vec<(u32, V3)>,
 }
 
 /// Fixed chunk for deterministic parallel sums: the same partial sums whatever the thread count.
@@ -172,6 +174,8 @@ impl Simulation {
         let rmax = world.particles.radius.iter().cloned().fold(0.0, f64::max);
         let nw = scene.walls.len().max(1);
         let mut list = NeighbourList::new(scene.neighbour_skin * rmax);
+        let p = &world.particles;
+        let fixed = (0..n).filter(|&i| p.inv_mass[i] == 0.0).map(|i| (i as u32, p.velocity[i])).collect();
         list.keep_aux = scene.law.needs_aux();
         Simulation {
             world,
@@ -197,6 +201,7 @@ impl Simulation {
             contacts_before: vec![0; n],
             wall_start: Vec::new(),
             wall_near: Vec::new(),
+            fixed,
         }
     }
 
@@ -219,6 +224,7 @@ impl Simulation {
                 self.drift(dt)?;
                 self.compute_forces()?;
                 let bad = kick(&mut self.world.particles, g, dt, 1.0);
+                pin_fixed(&mut self.world.particles, &self.fixed, 0.0);
                 self.check_finite(bad, "velocity")?;
             }
             Integrator::VelocityVerlet => {
@@ -226,10 +232,12 @@ impl Simulation {
                     self.compute_forces()?;
                 }
                 let bad = kick(&mut self.world.particles, g, dt, 0.5);
+                pin_fixed(&mut self.world.particles, &self.fixed, 0.0);
                 self.check_finite(bad, "velocity")?;
                 self.drift(dt)?;
                 self.compute_forces()?;
                 let bad = kick(&mut self.world.particles, g, dt, 0.5);
+                pin_fixed(&mut self.world.particles, &self.fixed, 0.0);
                 self.check_finite(bad, "velocity")?;
             }
         }
@@ -254,6 +262,7 @@ impl Simulation {
             self.check_domain()?;
             let limit2 = self.list.rebuild_limit2();
             let (bad_v, report) = kick_drift(&mut self.world.particles, g, dt, self.list.reference(), limit2);
+            pin_fixed(&mut self.world.particles, &self.fixed, dt);
             self.check_finite(bad_v, "velocity")?;
             self.step += 1;
             self.moved_far |= report.moved_far;
@@ -261,6 +270,7 @@ impl Simulation {
             self.compute_forces()?;
         }
         let bad = kick(&mut self.world.particles, g, dt, 1.0);
+        pin_fixed(&mut self.world.particles, &self.fixed, 0.0);
         self.check_finite(bad, "velocity")?;
         self.check_domain()
     }

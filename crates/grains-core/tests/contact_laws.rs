@@ -409,6 +409,11 @@ fn a_fixed_particle_moves_only_with_its_given_velocity() {
     assert_eq!(p.velocity[0], V3::new(0.05, 0.0, 0.0));
     assert_eq!(p.angular_velocity[0], V3::new(0.0, 0.0, 3.0));
     assert!((p.position[0] - V3::new(0.05 * sim.time(), 0.0, 0.0)).length() < 1e-12, "{}", p.position[0]);
+    // The same through `advance`, whose kick is fused with the next drift.
+    sim.advance(5_000).unwrap();
+    let p = &sim.world.particles;
+    assert_eq!(p.velocity[0], V3::new(0.05, 0.0, 0.0));
+    assert!((p.position[0] - V3::new(0.05 * sim.time(), 0.0, 0.0)).length() < 1e-12, "{}", p.position[0]);
 }
 
 #[test]
