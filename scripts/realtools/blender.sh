@@ -4,7 +4,7 @@
 #   scripts/realtools/blender.sh [GRAINS_BIN]        (default target/release/grains)
 #
 # 1. runs the tutorial (examples/tutorial.toml) and exports it (320x180, Workbench);
-# 2. imports DIR/blender/scene.glb with /work/shared/clients/blender_check.py and checks the particle's
+# 2. imports DIR/blender/scene.glb with scripts/realtools/probes/blender_probe.py and checks the particle's
 #    location at the first and last keyframe against the run's first and last frame positions
 #    (from motion_data.txt, at the frame times of the run's series) after glTF -> Blender axes
 #    (x, y, z) -> (x, -z, y), within 1e-6 m; the key count and the last key's frame (t * fps);
@@ -17,11 +17,11 @@ set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BIN=${1:-target/release/grains}
 case "$BIN" in /*) ;; *) BIN="$ROOT/$BIN" ;; esac
-CLIENTS=${GRAINS_CLIENTS:-/work/shared/clients}
+PROBES="$(cd "$(dirname "$0")" && pwd)/probes"
 PY=/usr/bin/python3; [ -x "$PY" ] || PY=$(command -v python3)
 [ -x "$BIN" ] || { echo "FAIL: no grains binary at $BIN (cargo build --release)"; exit 2; }
 command -v blender >/dev/null || { echo "SKIP: blender not installed (apt-get install -y blender)"; exit 2; }
-[ -f "$CLIENTS/blender_check.py" ] || { echo "FAIL: $CLIENTS/blender_check.py missing"; exit 2; }
+true
 
 T=$(mktemp -d /tmp/grains-blender.XXXXXX)
 if [ "${KEEP:-0}" = 1 ]; then echo "keeping $T"; else trap 'rm -rf "$T"' EXIT; fi
@@ -46,13 +46,13 @@ fi
 echo "grains export blender: $(elapsed "$s") s, scene.glb $(stat -c %s "$T/tut/blender/scene.glb") bytes"
 [ -f "$T/tut/blender/open.py" ] || fail "no open.py"
 
-# 2. Import with blender_check.py and compare keyframes with the run.
+# 2. Import with blender_probe.py and compare keyframes with the run.
 s=$(secs)
-blender -b --factory-startup -P "$CLIENTS/blender_check.py" -- gltf "$T/tut/blender/scene.glb" \
+blender -b --factory-startup -P "$PROBES/blender_probe.py" -- gltf "$T/tut/blender/scene.glb" \
   --object particle_0 --json "$T/check.json" >"$T/check.log" 2>&1
 rc=$?
-echo "blender glTF import (blender_check.py): $(elapsed "$s") s, exit $rc"
-[ $rc -eq 0 ] || { tail -20 "$T/check.log"; fail "blender_check.py exited $rc"; }
+echo "blender glTF import (blender_probe.py): $(elapsed "$s") s, exit $rc"
+[ $rc -eq 0 ] || { tail -20 "$T/check.log"; fail "blender_probe.py exited $rc"; }
 
 "$PY" - "$T/tut" "$T/check.json" <<'EOF' || fails=$((fails + 1))
 import csv, json, os, re, sys
@@ -171,7 +171,7 @@ if [ -n "${BIG_RUN:-}" ]; then
   "$BIN" export blender "$BIG_RUN" >"$T/big_export.log" 2>&1 || fail "export of $BIG_RUN"
   echo "big run: export $(elapsed "$s") s: $(head -1 "$T/big_export.log")"
   s=$(secs)
-  blender -b --factory-startup -P "$CLIENTS/blender_check.py" -- gltf "$BIG_RUN/blender/scene.glb" \
+  blender -b --factory-startup -P "$PROBES/blender_probe.py" -- gltf "$BIG_RUN/blender/scene.glb" \
     --object particle_0 >"$T/big_check.log" 2>&1 || fail "blender import of $BIG_RUN"
   echo "big run: blender import $(elapsed "$s") s"
 fi

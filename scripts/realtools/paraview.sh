@@ -8,12 +8,12 @@
 #    the tutorial sphere's pixel area against the one the camera framing predicts, red at t = 0
 #    (0.5 m/s, the top of the baked colour range) and blue at the end (at rest); coloured spheres
 #    in the box picture; an animation at 50 fps (checked with ffprobe when there).
-# 3. Runs shared/clients/pv_check.py on DIR/particles.pvd, DIR/output/ (ptcl.vtk.series) and
+# 3. Runs probes/pv_probe.py on DIR/particles.pvd, DIR/output/ (ptcl.vtk.series) and
 #    DIR/walls.pvd, and checks the number of time steps against steps/output_frequency (+1),
 #    real times ending at steps·Δt, the point counts and the arrays.
 # Prints every figure it checks; exits 1 on the first failure.
 #
-# Environment: PV_CHECK (path of pv_check.py, default /work/shared/clients/pv_check.py),
+# Environment (the probe is probes/pv_probe.py beside this script):
 # VIDEO_CHECK (video_check.sh), KEEP=1 keeps the temp folder, PV_RUNS="TUT_DIR BOX_DIR" checks
 # existing run folders instead of running BIN run (to test against synthetic folders).
 set -uo pipefail
@@ -21,8 +21,8 @@ set -uo pipefail
 BIN=${1:-target/release/grains}
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 case "$BIN" in /*) ;; *) BIN="$PWD/$BIN" ;; esac
-PV_CHECK=${PV_CHECK:-/work/shared/clients/pv_check.py}
-VIDEO_CHECK=${VIDEO_CHECK:-/work/shared/clients/video_check.sh}
+PV_CHECK="$(cd "$(dirname "$0")" && pwd)/probes/pv_probe.py"
+VIDEO_CHECK="$(cd "$(dirname "$0")" && pwd)/probes/video_probe.sh"
 PY=/usr/bin/python3 # pyenv's python3 may not have the modules; Debian's has tomllib and PIL
 [ -x "$PY" ] || PY=python3
 
@@ -34,10 +34,10 @@ need() { command -v "$1" >/dev/null 2>&1 || fail "$1 is not installed ($2)"; }
 need pvbatch "apt-get install paraview python3-paraview"
 need xvfb-run "apt-get install xvfb xauth"
 [ -x "$BIN" ] || fail "no grains binary at $BIN (cargo build --release)"
-[ -f "$PV_CHECK" ] || fail "no pv_check.py at $PV_CHECK"
+[ -f "$PV_CHECK" ] || fail "no pv_probe.py at $PV_CHECK"
 
 # pvbatch now and then aborts at the first render under Xvfb ("bad X server connection",
-# shared/clients/README.md): retry a crash (rc ≥ 128), not a script error.
+# pvbatch under Xvfb crashes now and then): retry a crash (rc ≥ 128), not a script error.
 pvbatch_x() {
     local rc a
     for a in 1 2 3; do
@@ -150,7 +150,7 @@ render "$BOX" "$T/box_legend.png" "$T/box_legend.json"
 pvc() { # pvc INPUT OUT.json
     pvbatch "$PV_CHECK" "$1" >"$2" 2>"$2.err"
     local rc=$?
-    [ $rc -eq 0 ] || { cat "$2"; tail -n 10 "$2.err"; fail "pv_check.py $1 (rc $rc)"; }
+    [ $rc -eq 0 ] || { cat "$2"; tail -n 10 "$2.err"; fail "pv_probe.py $1 (rc $rc)"; }
 }
 pvc "$TUT/particles.pvd" "$T/pvc_tut_pvd.json"
 pvc "$TUT/output" "$T/pvc_tut_vtk.json"

@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # scripts/realtools/video.sh [BIN]
 # Real-tool check of `grains render`: runs the tutorial case, renders it at 640x360 (small, for CI
-# speed), and checks the MP4 with ffprobe (shared/clients/video_check.sh): codec h264, 50 fps,
+# speed), and checks the MP4 with ffprobe (probes/video_probe.sh): codec h264, 50 fps,
 # yuv420p, 640x360, and as many video frames as PNG frames rendered (= frames in the run).
 # Then checks the GIF route that is taken when ffmpeg is not on PATH.
 # BIN: the grains binary (default target/release/grains). Exit 0 = all checks passed.
 set -u
 root=$(cd "$(dirname "$0")/../.." && pwd)
 BIN=${1:-$root/target/release/grains}
-CHECK=${VIDEO_CHECK:-/work/shared/clients/video_check.sh}
+CHECK="$(cd "$(dirname "$0")" && pwd)/probes/video_probe.sh"
 PY=/usr/bin/python3; [ -x "$PY" ] || PY=$(command -v python3)
 
 fail() { echo "FAIL: $*"; exit 1; }
@@ -35,7 +35,7 @@ echo "PNG frames: $n_png; render wall time $(awk "BEGIN{printf \"%.1f\", $t1 - $
 [ "$n_png" -eq "$n_run" ] || fail "rendered $n_png PNG frames, the run has $n_run"
 mp4="$T/tut/render/movie.mp4"
 ls "$T/tut/render" | grep -q '\.tmp$' && fail "a temporary file was left in $T/tut/render"
-json=$("$CHECK" "$mp4") || { echo "$json"; fail "video_check.sh rejected $mp4"; }
+json=$("$CHECK" "$mp4") || { echo "$json"; fail "video_probe.sh rejected $mp4"; }
 echo "$json" | "$PY" -c '
 import json, sys
 d = json.load(sys.stdin); n = int(sys.argv[1])
@@ -56,7 +56,7 @@ PATH=/nonexistent "$BIN" render "$T/tut" --size 160x90 --frames 0:40:2 --out "$T
 cat "$T/gif.log"
 grep -q 'GIF' "$T/gif.log" || fail "render did not report the GIF route"
 [ -f "$T/gif/movie.gif" ] || fail "no $T/gif/movie.gif"
-json=$("$CHECK" "$T/gif/movie.gif") || { echo "$json"; fail "video_check.sh rejected the GIF"; }
+json=$("$CHECK" "$T/gif/movie.gif") || { echo "$json"; fail "video_probe.sh rejected the GIF"; }
 echo "$json" | "$PY" -c '
 import json, sys
 d = json.load(sys.stdin)
