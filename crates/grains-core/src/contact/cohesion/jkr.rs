@@ -28,7 +28,7 @@
 //! first reaches 0 and cleared when δ < δ_c, and uses [`jkr_force`] only while it is set.
 
 use crate::contact::normal::NormalForce;
-use crate::contact::tangential::mindlin::SQRT_5_6;
+use crate::contact::tangential::mindlin::dashpot;
 use crate::world::PairParams;
 use std::f64::consts::PI;
 
@@ -152,7 +152,7 @@ pub fn force(
     let a = jkr_contact_radius(overlap, effective_radius, e, w).unwrap_or(0.0);
     let elastic = jkr_force_of_radius(a, effective_radius, e, w);
     let s_n = 2.0 * e * a;
-    let eta_n = 2.0 * SQRT_5_6 * p.normal_damping_factor * (s_n * effective_mass).sqrt();
+    let eta_n = dashpot(p.normal_damping_factor, s_n, effective_mass);
     NormalForce { total: elastic + eta_n * normal_velocity, elastic, stiffness: s_n }
 }
 

@@ -2,7 +2,7 @@
 //! (physics.md, "Hertz–Mindlin"; Hertz 1882, damping of Tsuji et al. 1992 as LIGGGHTS writes it).
 
 use super::NormalForce;
-use crate::contact::tangential::mindlin::SQRT_5_6;
+use crate::contact::tangential::mindlin::dashpot;
 use crate::world::PairParams;
 
 /// Normal force at overlap `overlap` δ (m, > 0), approach speed `normal_velocity` v_n (m/s, positive when
@@ -19,6 +19,6 @@ pub fn force(
     let s_n = 2.0 * p.e_star * (effective_radius * overlap).sqrt();
     // 4/3 E* √R* δ^{3/2} = 2/3 S_n δ.
     let elastic = 2.0 / 3.0 * s_n * overlap;
-    let eta_n = 2.0 * SQRT_5_6 * p.normal_damping_factor * (s_n * effective_mass).sqrt();
+    let eta_n = dashpot(p.normal_damping_factor, s_n, effective_mass);
     NormalForce { total: elastic + eta_n * normal_velocity, elastic, stiffness: s_n }
 }

@@ -55,11 +55,7 @@ const MAX_STEPS: usize = 200_000_000;
 /// `e` (dimensionless) in (0, 1]; returns β (dimensionless, ≤ 0). e = 0 gives −1.
 /// Source: physics.md "More contact models" (notation), as in LIGGGHTS `hertz` (Tsuji-type damping).
 pub fn formula_beta(e: f64) -> f64 {
-    if e <= 0.0 {
-        return -1.0;
-    }
-    let l = e.ln();
-    l / (l * l + PI * PI).sqrt()
+    -crate::world::damping_factor(e)
 }
 
 /// Right-hand side of the nondimensional impact X'' = −X^{3/2} − γ X^{1/4} X' (all dimensionless).
