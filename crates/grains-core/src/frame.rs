@@ -46,4 +46,8 @@ impl Frame {
 pub enum WallShape {
     /// Infinite plane through `point` (m) with unit `normal` pointing to the side the particles are on.
     Plane { point: [f64; 3], normal: [f64; 3] },
+    /// A finite surface (box, cylinder, cone, disc, rectangle or STL mesh at one instant) as
+    /// triangles: vertices in m, triangles as vertex indices, counter-clockwise seen from the side the
+    /// particles are on where the surface has one.
+    Mesh { vertices: Vec<[f64; 3]>, triangles: Vec<[u32; 3]> },
 }

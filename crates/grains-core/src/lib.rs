@@ -9,6 +9,7 @@
 pub mod contact;
 pub mod error;
 pub mod frame;
+pub mod geometry;
 pub mod integrate;
 pub mod math;
 pub mod neighbour;

@@ -234,6 +234,7 @@ impl VtpEncoder {
         for w in walls {
             match w {
                 WallShape::Plane { point, normal } => pts.extend(wall_quad(*point, *normal, lo, hi)),
+                WallShape::Mesh { .. } => {}
             }
         }
         let n = walls.len();

@@ -63,6 +63,20 @@ pub(crate) enum Seg<'a> {
 pub(crate) struct Ctx<'a> {
     pub(crate) text: &'a str,
     pub(crate) name: &'a str,
+    /// Folder that file names in the scene are relative to (the scene file's folder).
+    pub(crate) dir: &'a std::path::Path,
+}
+
+impl Ctx<'_> {
+    /// A file named in the scene, relative to the scene file's folder unless absolute.
+    pub(crate) fn path_of(&self, file: &str) -> std::path::PathBuf {
+        let p = std::path::Path::new(file);
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.dir.join(p)
+        }
+    }
 }
 
 impl Ctx<'_> {

@@ -4,6 +4,7 @@
 //! by `grains help scene`) joins them. Errors name the file, the line, the key, what is wrong and what
 //! is allowed.
 
+pub mod create;
 mod locate;
 pub mod materials;
 pub mod output;
@@ -92,6 +93,12 @@ struct SceneFile {
     particles: Vec<particles::ParticleSpec>,
     #[serde(default, rename = "lattice")]
     lattices: Vec<particles::LatticeSpec>,
+    #[serde(default, rename = "fill")]
+    fills: Vec<create::FillSpec>,
+    #[serde(default, rename = "read")]
+    reads: Vec<create::ReadSpec>,
+    #[serde(default, rename = "pour")]
+    pours: Vec<create::PourSpec>,
     #[serde(default)]
     output: output::OutputSpec,
     #[serde(default)]
@@ -127,6 +134,10 @@ pub struct Scene {
     pub walls: Vec<Wall>,
     /// Initial particles.
     pub particles: ParticleInit,
+    /// Insertion regions that add particles during the run.
+    pub pours: Vec<create::Pour>,
+    /// The size distributions asked for and inserted, for the run log (empty when all sizes are given).
+    pub size_report: String,
     /// Output settings.
     pub output: OutputSettings,
     /// Camera for the renderer, if the scene gives one.
@@ -148,7 +159,8 @@ impl Scene {
             key: String::new(),
             message: format!("cannot read the scene file: {e}"),
         })?;
-        Scene::parse(&text, &name)
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Scene::parse_in(&text, &name, &dir)
     }
 
     /// The built-in tutorial case.
@@ -158,8 +170,13 @@ impl Scene {
 
     /// Parse and check scene text; `name` is used in error messages.
     pub fn parse(text: &str, name: &str) -> Result<Scene, SceneError> {
+        Scene::parse_in(text, name, Path::new("."))
+    }
+
+    /// Parse and check scene text whose file names (STL meshes, particle files) are relative to `dir`.
+    pub fn parse_in(text: &str, name: &str, dir: &Path) -> Result<Scene, SceneError> {
         let file: SceneFile = toml::from_str(text).map_err(|e| serde_error(text, name, &e))?;
-        check(&Ctx { text, name }, file)
+        check(&Ctx { text, name, dir }, file)
     }
 
     /// Number of particles.
@@ -187,7 +204,9 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
     let materials = materials::check_materials(ctx, &f.materials, &sim.law)?;
     let pairs = materials::check_pairs(ctx, &f.pairs, &materials)?;
     let walls = walls::check(ctx, &f.walls, &materials)?;
-    let particles = particles::check(ctx, &f.particles, &f.lattices, &materials, &walls, sim.max_initial_overlap)?;
+    let mut particles = particles::check(ctx, &f.particles, &f.lattices, &materials, &walls, sim.max_initial_overlap)?;
+    let size_report = create::check_created(ctx, &f.fills, &f.reads, &materials, &walls, &sim, &mut particles)?;
+    let pours = create::check_pours(ctx, &f.pours, &materials)?;
     check_jkr_reach(ctx, &sim, &materials, &pairs, &particles)?;
     let output = output::check_output(ctx, &f.output, particles.radius.len())?;
     let camera = output::check_camera(ctx, &f.camera)?;
@@ -205,6 +224,8 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
         pairs,
         walls,
         particles,
+        pours,
+        size_report,
         output,
         camera,
         source_text: ctx.text.to_string(),

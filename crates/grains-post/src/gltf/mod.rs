@@ -566,7 +566,7 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
         .bytes([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()).collect(), Some(glb::ELEMENT_ARRAY_BUFFER));
     let a_quad_idx = add_accessor(json!({"bufferView": quad_idx, "componentType": 5123, "count": 6, "type": "SCALAR"}));
     for (k, w) in opts.walls.iter().enumerate() {
-        let WallShape::Plane { point, normal } = w;
+        let WallShape::Plane { point, normal } = w else { continue };
         let corners = wall_quad(*point, *normal, lo, hi).map(|c| c.map(|x| x as f32));
         let nrm = norm3(*normal).map(|x| x as f32);
         let (wmin, wmax) = min_max3(&corners);

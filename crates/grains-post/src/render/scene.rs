@@ -165,6 +165,7 @@ impl Setup {
                 WallShape::Plane { point, normal } => {
                     unit(DVec3::from(*normal)).map(|n| WallDraw { point: *point, normal: n.to_array() })
                 }
+                WallShape::Mesh { .. } => None,
             })
             .collect();
         if draw.is_empty() {
