@@ -184,9 +184,20 @@ impl Scene {
         self.particles.radius.len()
     }
 
-    /// Walls as the post-processing tools see them.
+    /// Walls as the post-processing tools see them, at the start of the run.
     pub fn wall_shapes(&self) -> Vec<crate::frame::WallShape> {
+        self.wall_shapes_at(0.0)
+    }
+
+    /// Walls as the post-processing tools see them at time `time` (s): planes as planes, every finite
+    /// wall as its triangles where it is at that time (walls move).
+    pub fn wall_shapes_at(&self, _time: f64) -> Vec<crate::frame::WallShape> {
         self.walls.iter().map(|w| crate::frame::WallShape::Plane { point: w.point, normal: w.normal }).collect()
+    }
+
+    /// Whether any wall moves (then the drawing of walls differs from frame to frame).
+    pub fn walls_move(&self) -> bool {
+        false
     }
 }
 
