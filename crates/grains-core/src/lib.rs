@@ -17,6 +17,8 @@ pub mod output;
 pub mod run;
 pub mod scene;
 pub mod sim;
+pub mod wall;
+pub mod wall_slots;
 pub mod world;
 
 pub use error::{PhysicsError, RunError};

@@ -7,6 +7,8 @@ use crate::integrate::{drift, kick, kick_drift, pin_fixed};
 use crate::math::{quat_to_wxyz, V3};
 use crate::neighbour::{parallel, NeighbourList};
 use crate::scene::{Integrator, Scene};
+use crate::geometry::{Scratch, SurfaceContact};
+use crate::wall_slots::{displacement_bound, WallNow, WallSlots};
 use crate::world::{effective_from_inverse, effective_radius, World};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -147,16 +149,16 @@ pub struct Simulation {
     /// Overlap of each pair slot in contact at the last evaluation, m; exactly 0 when not in contact
     /// (a bonded JKR contact may have a negative overlap).
     pair_overlap: Vec<f64>,
-    /// Tangential springs of particle–wall contacts, `n × max(walls, 1)` (m or N, as the model says).
-    wall_spring: Vec<V3>,
-    /// Extra history of particle–wall contacts, same layout (empty unless the law needs it).
-    wall_aux: Vec<Aux>,
+    /// Particle–wall contact slots (see [`WallSlots`]).
+    slots: WallSlots,
+    /// The same for the build before the last (history moves across at a build).
+    old_slots: WallSlots,
     wall_touch: Vec<u32>,
     wall_overlap: Vec<f64>,
-    /// Walls within r + skin of each particle at the last list build (CSR: `wall_start`, `wall_near`);
-    /// particles move less than half the skin between builds, so no other wall can touch.
-    wall_start: Vec<u32>,
-    wall_near: Vec<u32>,
+    /// Each wall now: pose, velocity, whether present.
+    wall_now: Vec<WallNow>,
+    /// Each wall's pose at the last list build.
+    wall_built: Vec<crate::wall::Pose>,
     /// Contact counts of the previous force evaluation (shares of the rolling-torque limit).
     contacts_before: Vec<u32>,
     /// Fixed particles (index, given velocity in m/s): put back after every kick.
@@ -194,13 +196,13 @@ impl Simulation {
             row_torque: vec![V3::ZERO; n],
             row_count: vec![0; n],
             pair_overlap: Vec::new(),
-            wall_spring: vec![V3::ZERO; n * nw],
-            wall_aux: if scene.law.needs_aux() { vec![Aux::default(); n * nw] } else { Vec::new() },
+            slots: WallSlots::default(),
+            old_slots: WallSlots::default(),
             wall_touch: vec![0; n],
             wall_overlap: vec![0.0; n],
             contacts_before: vec![0; n],
-            wall_start: Vec::new(),
-            wall_near: Vec::new(),
+            wall_now: Vec::with_capacity(nw),
+            wall_built: Vec::with_capacity(nw),
             fixed,
         }
     }
@@ -314,24 +316,39 @@ impl Simulation {
         }
     }
 
+    /// Whether a finite wall has moved farther than half the skin since the last list build (then the
+    /// walls near each particle must be found again). Moving planes are near every particle.
+    fn walls_moved_far(&self) -> bool {
+        if self.wall_built.len() != self.wall_now.len() {
+            return false;
+        }
+        let half = 0.5 * self.list.skin;
+        self.world.walls.iter().zip(&self.wall_now).zip(&self.wall_built).any(|((w, now), built)| {
+            now.moves && now.plane.is_none() && displacement_bound(w, built, &now.pose.pose) > half
+        })
+    }
+
+    /// Force (N) and torque (N·m, about each wall's `torque_point`) the particles put on each wall at the
+    /// last force evaluation, in the order of the scene's walls.
+    pub fn wall_loads(&self) -> Vec<[V3; 2]> {
+        self.slots.wall_loads(self.world.walls.len())
+    }
+
     /// Evaluate all contact forces and torques at the current state into `particles.force/torque`.
     pub fn compute_forces(&mut self) -> Result<(), PhysicsError> {
         let p = &self.world.particles;
-        if self.moved_far || self.list.reference().len() != p.len() {
+        let time = self.time();
+        self.wall_now.clear();
+        self.wall_now.extend(self.world.walls.iter().map(|w| WallNow::of(w, time)));
+        let walls_moved_far = self.walls_moved_far();
+        if self.moved_far || walls_moved_far || self.list.reference().len() != p.len() {
             self.moved_far = false;
             self.list.build(&p.position, &p.radius);
-            self.wall_start.clear();
-            self.wall_near.clear();
-            self.wall_start.push(0);
-            let skin = self.list.skin;
-            for (x, &r) in p.position.iter().zip(&p.radius) {
-                for (w, wall) in self.world.walls.iter().enumerate() {
-                    if (*x - V3::from_array(wall.point)).dot(V3::from_array(wall.normal)) < r + skin {
-                        self.wall_near.push(w as u32);
-                    }
-                }
-                self.wall_start.push(self.wall_near.len() as u32);
-            }
+            std::mem::swap(&mut self.slots, &mut self.old_slots);
+            self.slots.build(&self.world.walls, &self.wall_now, &p.position, &p.radius, self.list.skin, self.law.needs_aux());
+            self.slots.take_history(&self.old_slots);
+            self.wall_built.clear();
+            self.wall_built.extend(self.wall_now.iter().map(|w| w.pose.pose));
             let m = self.list.len();
             self.pair_force.resize(m, V3::ZERO);
             self.pair_torque_j.resize(m, V3::ZERO);
@@ -407,17 +424,23 @@ impl Simulation {
                 row_count: &self.row_count,
                 pair_overlap: &self.pair_overlap,
                 walls: &self.world.walls,
+                wall_now: &self.wall_now,
                 wall_material: &self.world.wall_material,
-                wall_start: &self.wall_start,
-                wall_near: &self.wall_near,
+                wall_start: &self.slots.start,
+                wall_near: &self.slots.wall,
+                wall_slot: &self.slots.slot,
                 failed: &failed_wall,
             };
             let out = GatherOut {
                 force: &mut p.force,
                 torque: &mut p.torque,
                 count: &mut p.n_contacts,
-                wall_spring: &mut self.wall_spring,
-                wall_aux: &mut self.wall_aux,
+                slots: SlotsMut {
+                    normal: &mut self.slots.normal,
+                    spring: &mut self.slots.spring,
+                    aux: &mut self.slots.aux,
+                    load: &mut self.slots.load,
+                },
                 wall_touch: &mut self.wall_touch,
                 wall_overlap: &mut self.wall_overlap,
             };
@@ -428,8 +451,8 @@ impl Simulation {
             // up forces without advancing the history, as LIGGGHTS's setup does: otherwise a contact
             // present at the start would count its first Δt of sliding twice.
             self.list.spring.iter_mut().for_each(|s| *s = V3::ZERO);
-            self.wall_spring.iter_mut().for_each(|s| *s = V3::ZERO);
-            self.list.aux.iter_mut().chain(self.wall_aux.iter_mut()).for_each(|a| a.rolling = V3::ZERO);
+            self.slots.spring.iter_mut().for_each(|s| *s = V3::ZERO);
+            self.list.aux.iter_mut().chain(self.slots.aux.iter_mut()).for_each(|a| a.rolling = V3::ZERO);
         }
         self.forces_ready = true;
 
@@ -802,10 +825,30 @@ struct GatherCtx<'a> {
     row_count: &'a [u32],
     pair_overlap: &'a [f64],
     walls: &'a [crate::scene::Wall],
+    wall_now: &'a [WallNow],
     wall_material: &'a [u32],
     wall_start: &'a [u32],
     wall_near: &'a [u32],
+    wall_slot: &'a [u32],
     failed: &'a AtomicUsize,
+}
+
+/// The wall slots a block of particles writes (see [`WallSlots`]).
+struct SlotsMut<'a> {
+    normal: &'a mut [V3],
+    spring: &'a mut [V3],
+    aux: &'a mut [Aux],
+    load: &'a mut [[V3; 2]],
+}
+
+impl<'a> SlotsMut<'a> {
+    fn split_at(self, k: usize) -> (SlotsMut<'a>, SlotsMut<'a>) {
+        let (n0, n1) = self.normal.split_at_mut(k);
+        let (s0, s1) = self.spring.split_at_mut(k);
+        let (a0, a1) = split_opt(self.aux, k);
+        let (l0, l1) = self.load.split_at_mut(k);
+        (SlotsMut { normal: n0, spring: s0, aux: a0, load: l0 }, SlotsMut { normal: n1, spring: s1, aux: a1, load: l1 })
+    }
 }
 
 /// What the gather pass writes, for a block of particles.
@@ -813,53 +856,40 @@ struct GatherOut<'a> {
     force: &'a mut [V3],
     torque: &'a mut [V3],
     count: &'a mut [u32],
-    /// `walls.len().max(1)` springs per particle.
-    wall_spring: &'a mut [V3],
-    /// The same layout, empty unless the law keeps extra history.
-    wall_aux: &'a mut [Aux],
+    /// The wall slots of these particles (slot 0 = the block's first).
+    slots: SlotsMut<'a>,
     wall_touch: &'a mut [u32],
     wall_overlap: &'a mut [f64],
 }
 
 impl<'a> GatherOut<'a> {
-    fn split_at(self, i: usize, nw: usize) -> (GatherOut<'a>, GatherOut<'a>) {
+    /// Split at particle `i` of the block, whose first wall slot is `k` of the block's.
+    fn split_at(self, i: usize, k: usize) -> (GatherOut<'a>, GatherOut<'a>) {
         let (f0, f1) = self.force.split_at_mut(i);
         let (t0, t1) = self.torque.split_at_mut(i);
         let (c0, c1) = self.count.split_at_mut(i);
-        let (s0, s1) = self.wall_spring.split_at_mut(i * nw);
-        let (a0, a1) = split_opt(self.wall_aux, i * nw);
+        let (s0, s1) = self.slots.split_at(k);
         let (w0, w1) = self.wall_touch.split_at_mut(i);
         let (o0, o1) = self.wall_overlap.split_at_mut(i);
         (
-            GatherOut {
-                force: f0,
-                torque: t0,
-                count: c0,
-                wall_spring: s0,
-                wall_aux: a0,
-                wall_touch: w0,
-                wall_overlap: o0,
-            },
-            GatherOut {
-                force: f1,
-                torque: t1,
-                count: c1,
-                wall_spring: s1,
-                wall_aux: a1,
-                wall_touch: w1,
-                wall_overlap: o1,
-            },
+            GatherOut { force: f0, torque: t0, count: c0, slots: s0, wall_touch: w0, wall_overlap: o0 },
+            GatherOut { force: f1, torque: t1, count: c1, slots: s1, wall_touch: w1, wall_overlap: o1 },
         )
     }
+}
+
+/// First wall slot of particle `i`.
+#[inline(always)]
+fn first_slot(c: &GatherCtx, i: usize) -> usize {
+    c.wall_slot[c.wall_start[i] as usize] as usize
 }
 
 /// Particles `i0..i1` (slot 0 of `out` = particle i0): sum each one's pairs in a fixed order (its row,
 /// then its column), then resolve its wall contacts; halves run in parallel.
 fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
-    let nw = c.walls.len().max(1);
     if c.s.parallel && i1 - i0 > PAIR_BLOCK_ROWS {
         let mid = (i0 + i1) / 2;
-        let (left, right) = out.split_at(mid - i0, nw);
+        let (left, right) = out.split_at(mid - i0, first_slot(c, mid) - first_slot(c, i0));
         rayon::join(|| gather_pass(c, i0, mid, left), || gather_pass(c, mid, i1, right));
         return;
     }
@@ -870,14 +900,17 @@ fn gather_pass(c: &GatherCtx, i0: usize, i1: usize, out: GatherOut) {
     }
 }
 
+thread_local! {
+    /// Working memory of the finite walls' contact search, one per thread (no allocation per step).
+    static WALL_SCRATCH: std::cell::RefCell<(Scratch, Vec<SurfaceContact>)> = Default::default();
+}
+
 /// The loop of [`gather_pass`] over particles `i0..i1` with contact law `law` (see [`pair_pass`]).
 #[inline(always)]
-fn gather_rows(c: &GatherCtx, law: ContactLaw, i0: usize, i1: usize, out: GatherOut) {
-    let nw = c.walls.len().max(1);
+fn gather_rows(c: &GatherCtx, law: ContactLaw, i0: usize, i1: usize, mut out: GatherOut) {
     let l = c.list;
     let (pf, pov) = (c.pair_force, c.pair_overlap);
-    let s = c.s;
-    let jkr = law.cohesion == CohesionModel::Jkr;
+    let base = first_slot(c, i0);
     for i in i0..i1 {
         let slot = i - i0;
         // This particle's row was summed by the pair pass, in the same order a loop here would take.
@@ -892,66 +925,179 @@ fn gather_rows(c: &GatherCtx, law: ContactLaw, i0: usize, i1: usize, out: Gather
                 count += 1;
             }
         }
-        let mut touching = 0u32;
-        let mut deepest = 0.0f64;
-        for &w in &c.wall_near[c.wall_start[i] as usize..c.wall_start[i + 1] as usize] {
-            let w = w as usize;
-            let wall = &c.walls[w];
-            let h = slot * nw + w;
-            let spring = &mut out.wall_spring[h];
-            let mut aux = aux_slot(law, out.wall_aux, h);
-            let r = s.rad[i];
-            let overlap = r - (s.pos[i] - V3::from_array(wall.point)).dot(V3::from_array(wall.normal));
-            let params = s.table.get(s.mat[i], c.wall_material[w]);
-            let holds =
-                overlap > 0.0 || (jkr && aux.as_ref().is_some_and(|a| a.bonded) && jkr_holds(overlap, r, params));
-            if !holds {
-                *spring = V3::ZERO;
-                if let Some(a) = aux {
-                    *a = Aux::default();
-                }
-                continue;
-            }
-            if overlap > s.max_overlap * r {
-                c.failed.fetch_min(i * nw + w, Ordering::Relaxed);
-            }
-            // n from the sphere centre to the wall; the wall is a partner of infinite mass and radius,
-            // and the arm reaches the middle of the overlap, a = r − δ/2.
-            let n = -V3::from_array(wall.normal);
-            let m_eff = effective_from_inverse(s.inv_mass[i], 0.0);
-            let arm = r - 0.5 * overlap;
-            let input = ContactInput {
-                normal: n,
-                overlap,
-                relative_velocity: s.vel[i] + (s.omg[i] * arm).cross(n),
-                relative_angular_velocity: s.omg[i],
-                effective_mass: m_eff,
-                sqrt_effective_mass: m_eff.sqrt(),
-                effective_radius: r,
-                inverse_inertia_share: s.inv_inertia[i] * c.contacts_before[i].max(1) as f64,
-                rolling_inertia: if law.rolling == RollingModel::Epsd {
-                    effective_from_inverse(s.inv_rolling_inertia(i), 0.0)
-                } else {
-                    0.0
-                },
-                radius_i: r,
-                radius_j: f64::INFINITY,
-                params,
-            };
-            if let Some(a) = aux.as_deref_mut() {
-                a.bonded = true;
-            }
-            let res = resolve(&input, spring, aux, s.dt, law);
-            f += res.force;
-            t += n.cross(res.tangential) * arm + res.rolling_torque;
-            count += 1;
-            touching += 1;
-            deepest = deepest.max(overlap);
+        let mut acc = WallAcc { force: f, torque: t, count, touching: 0, deepest: 0.0 };
+        for e in c.wall_start[i] as usize..c.wall_start[i + 1] as usize {
+            let w = c.wall_near[e] as usize;
+            let (s0, s1) = (c.wall_slot[e] as usize - base, c.wall_slot[e + 1] as usize - base);
+            wall_entry(c, law, i, w, s0..s1, &mut out.slots, &mut acc);
         }
-        out.force[slot] = f;
-        out.torque[slot] = t;
-        out.count[slot] = count;
-        out.wall_touch[slot] = touching;
-        out.wall_overlap[slot] = deepest;
+        out.force[slot] = acc.force;
+        out.torque[slot] = acc.torque;
+        out.count[slot] = acc.count;
+        out.wall_touch[slot] = acc.touching;
+        out.wall_overlap[slot] = acc.deepest;
     }
+}
+
+/// Sums of one particle over its contacts.
+struct WallAcc {
+    force: V3,
+    torque: V3,
+    count: u32,
+    touching: u32,
+    deepest: f64,
+}
+
+/// Clear a slot: the contact it held has ended.
+#[inline(always)]
+fn free_slot(slots: &mut SlotsMut, s: usize) {
+    slots.normal[s] = V3::ZERO;
+    slots.spring[s] = V3::ZERO;
+    if let Some(a) = slots.aux.get_mut(s) {
+        *a = Aux::default();
+    }
+    slots.load[s] = [V3::ZERO; 2];
+}
+
+/// Particle i's contacts with wall w, in slots `range` (of the block).
+#[inline(always)]
+fn wall_entry(
+    c: &GatherCtx,
+    law: ContactLaw,
+    i: usize,
+    w: usize,
+    range: std::ops::Range<usize>,
+    slots: &mut SlotsMut,
+    acc: &mut WallAcc,
+) {
+    let s = c.s;
+    let now = &c.wall_now[w];
+    let x = s.pos[i];
+    let r = s.rad[i];
+    let jkr = law.cohesion == CohesionModel::Jkr;
+    let params = s.table.get(s.mat[i], c.wall_material[w]);
+    if !now.present {
+        for k in range {
+            free_slot(slots, k);
+        }
+        return;
+    }
+    if let Some((p, n_w)) = now.plane {
+        // A plane: one slot, signed distance.
+        let k = range.start;
+        let overlap = r - (x - p).dot(n_w);
+        let bonded = jkr && slots.aux.get(k).is_some_and(|a| a.bonded);
+        if overlap > 0.0 || (bonded && jkr_holds(overlap, r, params)) {
+            wall_contact(c, law, i, w, k, n_w, overlap, slots, acc);
+        } else if slots.normal[k] != V3::ZERO {
+            free_slot(slots, k);
+        }
+        return;
+    }
+    WALL_SCRATCH.with(|cell| {
+        let mut guard = cell.borrow_mut();
+        let (scratch, found) = &mut *guard;
+        // A bonded JKR contact may hold a little beyond touching; look that far for every contact.
+        let reach = if jkr { r + 0.5 * r } else { r };
+        c.walls[w].contacts_at(&now.pose.pose, x, reach, scratch, found);
+        let mut used = [false; crate::geometry::MAX_CONTACTS];
+        let n_slots = range.len();
+        for sc in found.iter() {
+            let overlap = r - sc.distance;
+            // Match the contact to the slot whose last normal is closest (within 60°), else a free one.
+            let mut best: Option<(usize, f64)> = None;
+            for q in 0..n_slots {
+                let nq = slots.normal[range.start + q];
+                if !used[q] && nq != V3::ZERO {
+                    let d = nq.dot(sc.normal);
+                    if d > 0.5 && best.is_none_or(|(_, b)| d > b) {
+                        best = Some((q, d));
+                    }
+                }
+            }
+            let q = match best {
+                Some((q, _)) => q,
+                None => {
+                    let Some(q) = (0..n_slots).find(|&q| !used[q] && slots.normal[range.start + q] == V3::ZERO) else {
+                        continue;
+                    };
+                    q
+                }
+            };
+            let k = range.start + q;
+            let bonded = jkr && slots.aux.get(k).is_some_and(|a| a.bonded) && best.is_some();
+            if overlap > 0.0 || (bonded && jkr_holds(overlap, r, params)) {
+                used[q] = true;
+                wall_contact(c, law, i, w, k, sc.normal, overlap, slots, acc);
+            }
+        }
+        for q in 0..n_slots {
+            if !used[q] && slots.normal[range.start + q] != V3::ZERO {
+                free_slot(slots, range.start + q);
+            }
+        }
+    });
+}
+
+/// One contact of particle i with wall w in slot k: unit normal `n_w` from the wall to the centre,
+/// overlap δ (m). The wall is a partner of infinite mass and radius whose surface moves.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn wall_contact(
+    c: &GatherCtx,
+    law: ContactLaw,
+    i: usize,
+    w: usize,
+    k: usize,
+    n_w: V3,
+    overlap: f64,
+    slots: &mut SlotsMut,
+    acc: &mut WallAcc,
+) {
+    let s = c.s;
+    let now = &c.wall_now[w];
+    let r = s.rad[i];
+    if overlap > s.max_overlap * r {
+        let nw = c.walls.len().max(1);
+        c.failed.fetch_min(i * nw + w, Ordering::Relaxed);
+    }
+    // n from the sphere centre to the wall; the arm reaches the middle of the overlap, a = r − δ/2.
+    let n = -n_w;
+    let m_eff = effective_from_inverse(s.inv_mass[i], 0.0);
+    let arm = r - 0.5 * overlap;
+    let x_c = s.pos[i] + n * arm;
+    let input = ContactInput {
+        normal: n,
+        overlap,
+        relative_velocity: s.vel[i] + (s.omg[i] * arm).cross(n) - now.pose.velocity_at(x_c),
+        relative_angular_velocity: s.omg[i] - now.pose.angular_velocity,
+        effective_mass: m_eff,
+        sqrt_effective_mass: m_eff.sqrt(),
+        effective_radius: r,
+        inverse_inertia_share: s.inv_inertia[i] * c.contacts_before[i].max(1) as f64,
+        rolling_inertia: if law.rolling == RollingModel::Epsd {
+            effective_from_inverse(s.inv_rolling_inertia(i), 0.0)
+        } else {
+            0.0
+        },
+        radius_i: r,
+        radius_j: f64::INFINITY,
+        params: s.table.get(s.mat[i], c.wall_material[w]),
+    };
+    let aux = aux_slot(law, slots.aux, k);
+    let res = match aux {
+        Some(a) => {
+            a.bonded = true;
+            resolve(&input, &mut slots.spring[k], Some(a), s.dt, law)
+        }
+        None => resolve(&input, &mut slots.spring[k], None, s.dt, law),
+    };
+    slots.normal[k] = n_w;
+    // The wall feels −F at the contact point and −τ_rolling.
+    slots.load[k] = [-res.force, (x_c - now.torque_point).cross(-res.force) - res.rolling_torque];
+    acc.force += res.force;
+    acc.torque += n.cross(res.tangential) * arm + res.rolling_torque;
+    acc.count += 1;
+    acc.touching += 1;
+    acc.deepest = acc.deepest.max(overlap);
 }

@@ -191,13 +191,31 @@ impl Scene {
 
     /// Walls as the post-processing tools see them at time `time` (s): planes as planes, every finite
     /// wall as its triangles where it is at that time (walls move).
-    pub fn wall_shapes_at(&self, _time: f64) -> Vec<crate::frame::WallShape> {
-        self.walls.iter().map(|w| crate::frame::WallShape::Plane { point: w.point, normal: w.normal }).collect()
+    pub fn wall_shapes_at(&self, time: f64) -> Vec<crate::frame::WallShape> {
+        use crate::frame::WallShape;
+        use crate::geometry::Shape;
+        self.walls
+            .iter()
+            .filter(|w| w.present(time))
+            .map(|w| {
+                let pose = w.pose_at(time).pose;
+                match &w.shape {
+                    Shape::Plane { normal } => WallShape::Plane {
+                        point: pose.translation.to_array(),
+                        normal: (pose.rotation * *normal).to_array(),
+                    },
+                    shape => {
+                        let (v, t) = shape.tessellate(48);
+                        WallShape::Mesh { vertices: v.iter().map(|x| pose.to_world(*x).to_array()).collect(), triangles: t }
+                    }
+                }
+            })
+            .collect()
     }
 
-    /// Whether any wall moves (then the drawing of walls differs from frame to frame).
+    /// Whether any wall moves or disappears (then the drawing of walls differs from frame to frame).
     pub fn walls_move(&self) -> bool {
-        false
+        self.walls.iter().any(|w| w.moves() || w.remove_at.is_finite())
     }
 }
 

@@ -160,7 +160,7 @@ pub(crate) fn check(
     // Initial overlaps with walls and between particles.
     for (i, (&r, x)) in parts.radius.iter().zip(&parts.position).enumerate() {
         for w in walls {
-            let d = (0..3).map(|k| (x[k] - w.point[k]) * w.normal[k]).sum::<f64>();
+            let Some(d) = w.gap_at_start(*x, r) else { continue };
             if r - d > max_initial_overlap * r {
                 return Err(ctx.err(
                     &origin[i],
