@@ -386,3 +386,142 @@ fn build(nodes: &mut Vec<Node>, order: &mut [u32], start: usize, boxes: &[(V3, V
     nodes[me as usize].count = 0;
     me
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Scratch, Shape};
+    use super::*;
+
+    /// The 12 outward triangles of the cube [-h, h]³.
+    fn cube(h: f64) -> Vec<[V3; 3]> {
+        let (v, t) = Shape::Box { half: V3::splat(h) }.tessellate(4);
+        t.iter().map(|t| t.map(|i| v[i as usize])).collect()
+    }
+
+    /// Square [0, n·h]² in z = 0 of n×n squares, two triangles each.
+    fn grid(n: usize, h: f64) -> Vec<[V3; 3]> {
+        let p = |i: usize, j: usize| V3::new(i as f64 * h, j as f64 * h, 0.0);
+        let mut t = Vec::with_capacity(2 * n * n);
+        for i in 0..n {
+            for j in 0..n {
+                t.push([p(i, j), p(i + 1, j), p(i + 1, j + 1)]);
+                t.push([p(i, j), p(i + 1, j + 1), p(i, j + 1)]);
+            }
+        }
+        t
+    }
+
+    #[test]
+    fn welding_of_corners() {
+        let (a, b, c, d) = (V3::ZERO, V3::X, V3::new(1.0, 1.0, 0.0), V3::Y);
+        let m = Mesh::from_triangles(&[[a, b, c], [a, c, d]]);
+        assert_eq!((m.vertices.len(), m.triangles.len()), (4, 2));
+        // 1e-14 m apart on a mesh of size √2 m: welded; 1e-6 m: not.
+        let m = Mesh::from_triangles(&[[a, b, c], [a + V3::splat(1e-14), c, d]]);
+        assert_eq!(m.vertices.len(), 4);
+        let m = Mesh::from_triangles(&[[a, b, c], [a + V3::splat(1e-6), c, d]]);
+        assert_eq!(m.vertices.len(), 5);
+        // A triangle collapsing to an edge is dropped.
+        let m = Mesh::from_triangles(&[[a, b, c], [a, a + V3::splat(1e-15), d]]);
+        assert_eq!(m.triangles.len(), 1);
+        assert_eq!(Mesh::from_triangles(&cube(1.0)).vertices.len(), 8);
+        // Equality by vertices and triangles.
+        assert_eq!(Mesh::from_triangles(&cube(1.0)), Mesh::from_triangles(&cube(1.0)));
+    }
+
+    #[test]
+    fn closedness() {
+        let mut t = cube(1.0);
+        assert!(Mesh::from_triangles(&t).is_closed());
+        t.pop();
+        assert!(!Mesh::from_triangles(&t).is_closed());
+        assert!(!Mesh::from_triangles(&grid(3, 1.0)).is_closed());
+        assert!(!Mesh::default().is_closed());
+    }
+
+    #[test]
+    fn transformed_moves_vertices_and_search() {
+        let m = Mesh::from_triangles(&cube(1.0)).transformed(|v| v * 2.0 + V3::new(10.0, 0.0, 0.0));
+        assert_eq!(m.bounds(), Some((V3::new(8.0, -2.0, -2.0), V3::new(12.0, 2.0, 2.0))));
+        let s = Shape::Mesh(Box::new(m));
+        let (mut scratch, mut out) = (Scratch::default(), Vec::new());
+        s.contacts(V3::new(10.5, 0.3, 2.25), 0.5, &mut scratch, &mut out);
+        assert_eq!(out.len(), 1);
+        assert!((out[0].distance - 0.25).abs() < 1e-12 && (out[0].normal - V3::Z).length() < 1e-12);
+        assert!(s.inside(V3::new(11.9, 1.9, -1.9)) == Some(true));
+        assert!(s.inside(V3::new(7.9, 0.0, 0.0)) == Some(false));
+    }
+
+    #[test]
+    fn inside_cube_and_polygonal_prism() {
+        let m = Mesh::from_triangles(&cube(1.0));
+        // Points on the diagonal planes of the faces' triangulation and on the axes.
+        for x in [V3::ZERO, V3::new(0.5, 0.5, 0.5), V3::new(-0.5, 0.5, 0.0), V3::new(0.99, -0.99, 0.99)] {
+            assert!(m.inside(x), "{x}");
+        }
+        for x in [V3::new(1.01, 0.0, 0.0), V3::new(0.0, 0.0, -1.5), V3::splat(2.0), V3::new(1.5, 0.5, 0.5)] {
+            assert!(!m.inside(x), "{x}");
+        }
+        // A 64-gon prism against the analytic cylinder, away from the boundary (the polygon is at
+        // most 1 − cos(π/64) < 1.3e-3 m inside the circle).
+        let (v, t) = Shape::Cylinder { radius: 1.0, z0: -1.0, z1: 1.0, caps: [true, true] }.tessellate(64);
+        let tris: Vec<[V3; 3]> = t.iter().map(|t| t.map(|i| v[i as usize])).collect();
+        let m = Mesh::from_triangles(&tris);
+        assert!(m.is_closed());
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 3.0 - 1.5
+        };
+        let mut tested = 0;
+        for _ in 0..2000 {
+            let x = V3::new(rnd(), rnd(), rnd());
+            let rho = (x.x * x.x + x.y * x.y).sqrt();
+            if (rho - 1.0).abs() < 0.01 || (x.z.abs() - 1.0).abs() < 0.01 {
+                continue;
+            }
+            assert_eq!(m.inside(x), rho < 1.0 && x.z.abs() < 1.0, "{x}");
+            tested += 1;
+        }
+        assert!(tested > 1500);
+    }
+
+    #[test]
+    fn query_of_a_20k_triangle_mesh_visits_only_nearby_triangles() {
+        let tris = grid(100, 0.01);
+        let m = Mesh::from_triangles(&tris);
+        assert_eq!(m.triangles.len(), 20_000);
+        let s = Shape::Mesh(Box::new(m.clone()));
+        let (mut scratch, mut out) = (Scratch::default(), Vec::new());
+        // 4 mm above square (50, 49), 3.5 mm from its nearest sides; reach 5 mm: in the plane the
+        // reach is √(5² − 4²) = 3 mm, so only that square's two triangles are visited.
+        let x = V3::new(0.5035, 0.4965, 0.004);
+        s.contacts(x, 0.005, &mut scratch, &mut out);
+        assert_eq!(scratch.triangles.len(), 2);
+        assert_eq!(out.len(), 1);
+        assert!((out[0].distance - 0.004).abs() < 1e-15 && (out[0].normal - V3::Z).length() < 1e-12);
+        // Reach 20 mm: exactly the triangles whose boxes are within reach (counted by a full scan).
+        out.clear();
+        s.contacts(x, 0.02, &mut scratch, &mut out);
+        let expect = (0..m.triangles.len()).filter(|&t| {
+            let (lo, hi) = m.tri_box(t);
+            box_dist2(x, lo, hi) < 0.02 * 0.02
+        });
+        assert_eq!(scratch.triangles.len(), expect.count());
+        assert!(scratch.triangles.len() < 60, "{}", scratch.triangles.len());
+        assert_eq!(out.len(), 1);
+        assert!((out[0].distance - 0.004).abs() < 1e-15);
+    }
+
+    #[test]
+    fn stale_search_structure_falls_back_to_a_scan() {
+        let mut m = Mesh::from_triangles(&grid(2, 1.0));
+        m.triangles.truncate(1);
+        let mut ids = Vec::new();
+        m.near(V3::new(0.9, 0.1, 0.1), 0.5, &mut ids);
+        assert_eq!(ids, vec![0]);
+        m.rebuild();
+        m.near(V3::new(0.9, 0.1, 0.1), 0.5, &mut ids);
+        assert_eq!(ids, vec![0]);
+    }
+}

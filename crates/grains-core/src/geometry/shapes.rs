@@ -61,11 +61,10 @@ fn select(s: &Shape, tol: f64, c: &mut [(u32, SurfaceContact)], out: &mut Vec<Su
     for i in 0..c.len() {
         let ci = c[i].1;
         let mut keep = true;
-        for j in 0..c.len() {
+        for (j, &(pj, cj)) in c.iter().enumerate() {
             if j == i {
                 continue;
             }
-            let (pj, cj) = c[j];
             if cj.distance > ci.distance + tol {
                 break;
             }
@@ -213,14 +212,15 @@ fn closest_on_segment(p: V3, a: V3, b: V3) -> V3 {
     }
 }
 
-/// Closest point to `p` on the triangle abc, by the Voronoi regions of its vertices, edges and face
+/// Closest point (m) to `p` on the triangle abc (corners in m), by the Voronoi regions of its vertices, edges and face
 /// (the method of Ericson, Real-Time Collision Detection, §5.1.5). Degenerate triangles fall back to
 /// the nearest of their edges.
 pub fn closest_on_triangle(p: V3, a: V3, b: V3, c: V3) -> V3 {
     let ab = b - a;
     let ac = c - a;
     let area2 = ab.cross(ac).length_squared();
-    if !(area2 > 1e-24 * ab.length_squared() * ac.length_squared()) {
+    let flat = 1e-24 * ab.length_squared() * ac.length_squared(); // sin² of the angle at a ≤ 1e-24
+    if area2 <= flat || area2.is_nan() {
         let cands = [closest_on_segment(p, a, b), closest_on_segment(p, b, c), closest_on_segment(p, c, a)];
         let mut best = cands[0];
         for q in &cands[1..] {
@@ -716,6 +716,16 @@ mod tests {
             assert_eq!(out.len(), 1);
         }
         assert_eq!((scratch.candidates.capacity(), scratch.triangles.capacity()), caps);
+    }
+
+    #[test]
+    fn centre_on_the_surface_takes_the_patch_normal() {
+        let b = Shape::Box { half: V3::splat(1.0) };
+        one(&b, V3::new(0.2, 0.3, 1.0), 0.1, V3::new(0.2, 0.3, 1.0), V3::Z, 0.0);
+        let m = mesh(&grid(1, 1.0));
+        one(&m, V3::new(0.5, 0.5, 0.0), 0.1, V3::new(0.5, 0.5, 0.0), V3::Z, 0.0);
+        let c = Shape::Cylinder { radius: 1.0, z0: 0.0, z1: 1.0, caps: [false; 2] };
+        one(&c, V3::new(0.0, -1.0, 0.5), 0.1, V3::new(0.0, -1.0, 0.5), -V3::Y, 0.0);
     }
 
     #[test]

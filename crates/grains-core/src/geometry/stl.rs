@@ -87,3 +87,87 @@ pub fn read_stl(path: &std::path::Path) -> Result<Vec<[V3; 3]>, String> {
     }
     Ok(tris)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    fn temp(name: &str, bytes: &[u8]) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("grains-stl-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p
+    }
+
+    fn tri(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> stl_io::Triangle {
+        stl_io::Triangle {
+            normal: stl_io::Normal::new([0.0, 0.0, 1.0]),
+            vertices: [stl_io::Vertex::new(a), stl_io::Vertex::new(b), stl_io::Vertex::new(c)],
+        }
+    }
+
+    fn binary(tris: &[stl_io::Triangle]) -> Vec<u8> {
+        let mut b = Vec::new();
+        stl_io::write_stl(&mut b, tris.iter()).unwrap();
+        b
+    }
+
+    #[test]
+    fn binary_read_back() {
+        let tris = [
+            tri([0.0, 0.0, 0.0], [1.5, 0.0, 0.0], [0.0, 2.25, 0.0]),
+            tri([1.0, 1.0, 1.0], [-1.0, 0.5, 0.0], [0.0, 0.0, -0.125]),
+        ];
+        let p = temp("binary.stl", &binary(&tris));
+        let got = read_stl(&p).unwrap();
+        assert_eq!(got.len(), 2);
+        assert_eq!(got[0], [V3::ZERO, V3::new(1.5, 0.0, 0.0), V3::new(0.0, 2.25, 0.0)]);
+        assert_eq!(got[1][2], V3::new(0.0, 0.0, -0.125));
+        // A binary file whose header begins with "solid " is still binary.
+        let mut b = binary(&tris);
+        b[..12].copy_from_slice(b"solid binary");
+        let got = read_stl(&temp("binary-solid.stl", &b)).unwrap();
+        assert_eq!(got[1][0], V3::splat(1.0));
+    }
+
+    #[test]
+    fn ascii_read_back() {
+        let text = "solid test\n  facet normal 0 0 1\n    outer loop\n      vertex 0 0 0\n      vertex 1 0 0\n      \
+                    vertex 0 1 0\n    endloop\n  endfacet\n  facet normal 0 0 1\n    outer loop\n      vertex 1 0 0\n      \
+                    vertex 1 1 0\n      vertex 0 1 2.5e-1\n    endloop\n  endfacet\nendsolid test\n";
+        let got = read_stl(&temp("ascii.stl", text.as_bytes())).unwrap();
+        assert_eq!(got.len(), 2);
+        assert_eq!(got[1], [V3::X, V3::new(1.0, 1.0, 0.0), V3::new(0.0, 1.0, 0.25)]);
+        // "solid" with no name.
+        let bare = text.replacen("solid test", "solid", 1);
+        assert_eq!(read_stl(&temp("ascii-bare.stl", bare.as_bytes())).unwrap(), got);
+    }
+
+    #[test]
+    fn errors_name_the_file_and_the_problem() {
+        let err = |name: &str, bytes: &[u8]| {
+            let p = temp(name, bytes);
+            let e = read_stl(&p).unwrap_err();
+            assert!(e.contains(&p.display().to_string()), "{e}");
+            e
+        };
+        let missing = std::env::temp_dir().join("grains-no-such-dir/none.stl");
+        let e = read_stl(&missing).unwrap_err();
+        assert!(e.contains("none.stl") && e.contains("no such file"), "{e}");
+        assert!(err("empty.stl", b"").contains("empty"));
+        assert!(err("text.stl", b"hello world").contains("not an STL file"));
+        let e = err("bad-ascii.stl", b"solid x\n facet normal 0 0 1\n outer loop\n vertex 0 0 zero\n");
+        assert!(e.contains("not a valid ASCII STL"), "{e}");
+        assert!(err("no-facets.stl", b"solid x\nendsolid x\n").contains("no triangles"));
+        let mut b = binary(&[tri([0.0; 3], [1.0, 0.0, 0.0], [f32::NAN, 0.0, 0.0])]);
+        assert!(err("nan.stl", &b).contains("not a finite number"));
+        // Header announcing 5 triangles, one present.
+        b[80] = 5;
+        let e = err("truncated.stl", &b);
+        assert!(e.contains("truncated") && e.contains("5 triangles"), "{e}");
+        let zero = binary(&[]);
+        assert!(err("zero.stl", &zero).contains("no triangles"));
+    }
+}
