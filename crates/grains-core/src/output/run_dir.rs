@@ -79,9 +79,13 @@ pub struct RunWriter {
     vtk_entries: Vec<(f64, String)>,
     vtp_entries: Vec<(f64, String)>,
     wall_entries: Vec<(f64, String)>,
-    walls: Vec<crate::frame::WallShape>,
+    /// The scene's walls (drawn at each frame's time when they move).
+    scene_walls: Scene,
+    walls_move: bool,
     wall_region: Option<([f64; 3], [f64; 3])>,
     wall_file: String,
+    walls_csv: Option<AtomicFile>,
+    walls_text: Vec<u8>,
     /// When the series files were last rewritten.
     series_written: Option<std::time::Instant>,
 }
@@ -140,6 +144,14 @@ impl RunWriter {
         } else {
             None
         };
+        let walls_csv = if s.stats && !scene.walls.is_empty() {
+            let path = dir.join("walls.csv");
+            let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
+            f.write_all(walls_header(scene).as_bytes()).map_err(io(format!("cannot write {}", path.display())))?;
+            Some(f)
+        } else {
+            None
+        };
         Ok(RunWriter {
             dir: dir.to_path_buf(),
             settings: s,
@@ -153,9 +165,12 @@ impl RunWriter {
             vtk_entries: Vec::new(),
             vtp_entries: Vec::new(),
             wall_entries: Vec::new(),
-            walls: scene.wall_shapes(),
+            scene_walls: Scene { particles: Default::default(), source_text: String::new(), ..scene.clone() },
+            walls_move: scene.walls_move(),
             wall_region: None,
             wall_file: String::new(),
+            walls_csv,
+            walls_text: Vec::new(),
             series_written: None,
         })
     }
@@ -216,6 +231,24 @@ impl RunWriter {
                 }
             }
         }
+        if let Some(f) = self.walls_csv.as_mut() {
+            if step % s.stats_every == 0 || step == self.steps {
+                let t = &mut self.walls_text;
+                let _ = write!(t, "{step},");
+                pyfloat::push(t, time);
+                for [force, torque] in sim.wall_loads() {
+                    for v in force.to_array().into_iter().chain(torque.to_array()) {
+                        t.push(b',');
+                        pyfloat::push(t, v);
+                    }
+                }
+                t.push(b'\n');
+                if self.walls_text.len() > (1 << 16) {
+                    f.write_all(&self.walls_text).map_err(io("cannot write walls.csv".into()))?;
+                    self.walls_text.clear();
+                }
+            }
+        }
         // Frames at the multiples of output_frequency, and the end state in the .vtp series; the legacy
         // series keeps the tutorial's layout (formats.md: iterations / output_frequency files).
         let regular = step % s.output_frequency == 0 && step < self.steps;
@@ -243,18 +276,26 @@ impl RunWriter {
             vtp::encode_particles_vtp(&self.frame, self.settings.vtp_compress, &mut buf);
             self.files.send(self.dir.join("particles").join(&name), buf)?;
             self.vtp_entries.push((time, format!("particles/{name}")));
-            if !self.walls.is_empty() {
-                // A new walls file only when the particles leave the region of the last one; the
-                // walls.pvd lists the current file at every frame time.
+            if !self.scene_walls.walls.is_empty() {
+                // Planes are drawn over the region the particles have occupied so far (grown by a
+                // quarter), so the floor stays put; still walls share one file, rewritten only when that
+                // region grows (and at the end, over the whole run). Moving walls get a file per frame.
                 let (lo, hi) = region(&p.position, &p.radius);
                 let inside = self.wall_region.is_some_and(|(a, b)| (0..3).all(|k| lo[k] >= a[k] && hi[k] <= b[k]));
                 if !inside {
                     let (lo, hi) = grow(lo, hi, 0.25);
-                    let wname = format!("walls_{k:04}.vtp");
-                    let mut buf = self.files.buffer();
-                    vtp::encode_walls_vtp(&self.walls, lo, hi, &mut buf);
-                    self.files.send(self.dir.join("walls").join(&wname), buf)?;
+                    let (lo, hi) = match self.wall_region {
+                        Some((a, b)) => ([0, 1, 2].map(|k| lo[k].min(a[k])), [0, 1, 2].map(|k| hi[k].max(b[k]))),
+                        None => (lo, hi),
+                    };
                     self.wall_region = Some((lo, hi));
+                }
+                if self.walls_move || !inside || self.wall_file.is_empty() {
+                    let (lo, hi) = self.wall_region.unwrap_or(([0.0; 3], [0.0; 3]));
+                    let wname = if self.walls_move { format!("walls_{k:04}.vtp") } else { "walls_still.vtp".to_string() };
+                    let mut buf = self.files.buffer();
+                    vtp::encode_walls_vtp(&self.scene_walls.wall_shapes_at(time), lo, hi, &mut buf);
+                    self.files.send(self.dir.join("walls").join(&wname), buf)?;
                     self.wall_file = format!("walls/{wname}");
                 }
                 self.wall_entries.push((time, self.wall_file.clone()));
@@ -294,6 +335,10 @@ impl RunWriter {
             f.write_all(&self.text).map_err(io("cannot write motion_data.txt".into()))?;
             f.commit().map_err(io("cannot write motion_data.txt".into()))?;
         }
+        if let Some(mut f) = self.walls_csv.take() {
+            f.write_all(&self.walls_text).map_err(io("cannot write walls.csv".into()))?;
+            f.commit().map_err(io("cannot write walls.csv".into()))?;
+        }
         if let Some(mut f) = self.stats.take() {
             f.write_all(&self.stats_text).map_err(io("cannot write stats.csv".into()))?;
             f.commit().map_err(io("cannot write stats.csv".into()))?;
@@ -302,6 +347,19 @@ impl RunWriter {
         let path = self.dir.join("run.log");
         write_atomic(&path, log.as_bytes()).map_err(io(format!("cannot write {}", path.display())))
     }
+}
+
+/// Header of `walls.csv`: step, time (s), then per wall `NAME_fx,NAME_fy,NAME_fz` (N, the force the
+/// particles put on it) and `NAME_tx,NAME_ty,NAME_tz` (N·m, their torque about its `torque_point`).
+pub fn walls_header(scene: &Scene) -> String {
+    let mut h = String::from("step,time");
+    for w in &scene.walls {
+        for c in ["fx", "fy", "fz", "tx", "ty", "tz"] {
+            h.push_str(&format!(",{}_{c}", w.name));
+        }
+    }
+    h.push('\n');
+    h
 }
 
 /// Bounding box of the particles (centres ± radius), m, padded by 5 % of its size (at least 2 radii).
