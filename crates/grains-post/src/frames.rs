@@ -102,9 +102,20 @@ impl RunDir {
         }
     }
 
-    /// The walls of the scene.
+    /// The walls of the scene at the start of the run (t = 0 s).
     pub fn walls(&self) -> Vec<WallShape> {
         self.scene.wall_shapes()
+    }
+
+    /// The walls of the scene at simulation time `time` (s): planes as planes, finite walls as
+    /// their triangles where they are then (m).
+    pub fn walls_at(&self, time: f64) -> Vec<WallShape> {
+        self.scene.wall_shapes_at(time)
+    }
+
+    /// Whether any wall moves, so that [`RunDir::walls_at`] differs from frame to frame.
+    pub fn walls_move(&self) -> bool {
+        self.scene.walls_move()
     }
 }
 
@@ -461,6 +472,13 @@ mod tests {
             assert_eq!(run.read_frame(k).unwrap(), frame(k));
         }
         assert_eq!(run.walls().len(), 1);
+        // The tutorial's one wall, the fixed floor y = 0 with normal +y (examples/tutorial.toml),
+        // is the same at every time.
+        let floor = WallShape::Plane { point: [0.0; 3], normal: [0.0, 1.0, 0.0] };
+        assert!(!run.walls_move());
+        for t in [0.0, 0.0015, 2.0] {
+            assert_eq!(run.walls_at(t), vec![floor.clone()], "walls at t = {t} s");
+        }
         let _ = std::fs::remove_dir_all(&d);
     }
 

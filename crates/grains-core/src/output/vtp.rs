@@ -70,8 +70,6 @@ enum Src<'a> {
     Steps(i64),
     /// Float64 points of wall quads.
     Points(&'a [[f64; 3]]),
-    /// Int32 0, 1, 2, … (the wall index).
-    Index32,
 }
 
 struct ArrayDesc<'a> {
@@ -155,11 +153,6 @@ impl ArrayDesc<'_> {
                     out.extend_from_slice(&((i as i64 + 1) * k).to_le_bytes());
                 }
             }
-            Src::Index32 => {
-                for i in 0..n {
-                    out.extend_from_slice(&(i.min(i32::MAX as usize) as i32).to_le_bytes());
-                }
-            }
         }
     }
 }
@@ -228,55 +221,50 @@ impl VtpEncoder {
         self.encode(&arrays, piece, Some("velocity"), compress, buf);
     }
 
-    /// Fill `buf` with a `.vtp` file of the walls, each plane as one quad (see [`wall_quad`]).
+    /// Fill `buf` with a `.vtp` file of the walls: each plane as one quad (see [`wall_quad`])
+    /// sized to the box `lo..hi` (m), each mesh wall as its triangles (m); the cell array `wall`
+    /// (Int32) gives each polygon's wall index in `walls`. Triangles naming a vertex the mesh
+    /// does not have are left out.
     pub fn encode_walls(&mut self, walls: &[WallShape], lo: [f64; 3], hi: [f64; 3], buf: &mut Vec<u8>) {
         let mut pts: Vec<[f64; 3]> = Vec::with_capacity(4 * walls.len());
-        for w in walls {
+        let mut conn: Vec<u64> = Vec::with_capacity(4 * walls.len());
+        let mut offsets: Vec<u64> = Vec::with_capacity(walls.len());
+        let mut owner: Vec<u32> = Vec::with_capacity(walls.len());
+        for (k, w) in walls.iter().enumerate() {
+            let base = pts.len() as u64;
             match w {
-                WallShape::Plane { point, normal } => pts.extend(wall_quad(*point, *normal, lo, hi)),
-                WallShape::Mesh { .. } => {}
+                WallShape::Plane { point, normal } => {
+                    pts.extend(wall_quad(*point, *normal, lo, hi));
+                    conn.extend(base..base + 4);
+                    offsets.push(conn.len() as u64);
+                    owner.push(k as u32);
+                }
+                WallShape::Mesh { vertices, triangles } => {
+                    pts.extend_from_slice(vertices);
+                    for t in triangles.iter().filter(|t| t.iter().all(|&i| (i as usize) < vertices.len())) {
+                        conn.extend(t.iter().map(|&i| base + i as u64));
+                        offsets.push(conn.len() as u64);
+                        owner.push(k as u32);
+                    }
+                }
             }
         }
-        let n = walls.len();
+        let a = |section, name, vtk_type, tuples, src| ArrayDesc {
+            section,
+            name,
+            vtk_type,
+            components: 1,
+            tuples,
+            component_names: &[],
+            src,
+        };
         let arrays = vec![
-            ArrayDesc {
-                section: Section::CellData,
-                name: "wall",
-                vtk_type: "Int32",
-                components: 1,
-                tuples: n,
-                component_names: &[],
-                src: Src::Index32,
-            },
-            ArrayDesc {
-                section: Section::Points,
-                name: "Points",
-                vtk_type: "Float64",
-                components: 3,
-                tuples: pts.len(),
-                component_names: &[],
-                src: Src::Points(&pts),
-            },
-            ArrayDesc {
-                section: Section::Polys,
-                name: "connectivity",
-                vtk_type: "Int64",
-                components: 1,
-                tuples: 4 * n,
-                component_names: &[],
-                src: Src::Iota,
-            },
-            ArrayDesc {
-                section: Section::Polys,
-                name: "offsets",
-                vtk_type: "Int64",
-                components: 1,
-                tuples: n,
-                component_names: &[],
-                src: Src::Steps(4),
-            },
+            a(Section::CellData, "wall", "Int32", owner.len(), Src::I32(&owner)),
+            ArrayDesc { components: 3, ..a(Section::Points, "Points", "Float64", pts.len(), Src::Points(&pts)) },
+            a(Section::Polys, "connectivity", "Int64", conn.len(), Src::Id(&conn)),
+            a(Section::Polys, "offsets", "Int64", offsets.len(), Src::Id(&offsets)),
         ];
-        self.encode(&arrays, PieceKind::Polys { points: pts.len(), polys: n }, None, false, buf);
+        self.encode(&arrays, PieceKind::Polys { points: pts.len(), polys: offsets.len() }, None, false, buf);
     }
 
     fn encode(
@@ -519,7 +507,8 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 }
 
 /// Fill `buf` with a `.vtp` file of the walls: each plane one quad polygon ([`wall_quad`]) sized
-/// to the box `lo..hi` (m), and a cell array `wall` (Int32, the wall's index in `walls`).
+/// to the box `lo..hi` (m), each mesh wall its triangles (vertices in m), and a cell array `wall`
+/// (Int32, each polygon's wall index in `walls`).
 pub fn encode_walls_vtp(walls: &[WallShape], lo: [f64; 3], hi: [f64; 3], buf: &mut Vec<u8>) {
     ENCODER.with(|e| match e.try_borrow_mut() {
         Ok(mut e) => e.0.encode_walls(walls, lo, hi, buf),
@@ -1351,6 +1340,32 @@ mod tests {
         assert_eq!(x.array("Polys", "offsets").unwrap().values, Values::I64(vec![4, 8]));
         assert_eq!(x.array("Polys", "connectivity").unwrap().values, Values::I64((0..8).collect()));
         assert_eq!(x.array("CellData", "wall").unwrap().values, Values::I64(vec![0, 1]));
+    }
+
+    /// One floor plane over [0,1]³ and one mesh of two triangles (a unit square at x = 0.5 in
+    /// the y–z plane, 4 vertices): 4 + 4 points, 1 + 2 cells, `wall` = [0, 1, 1]; the mesh's
+    /// vertices come back bit for bit (Float64) after the quad's, its connectivity shifted by 4.
+    #[test]
+    fn walls_file_holds_planes_as_quads_and_meshes_as_triangles() {
+        let verts = vec![[0.5, 0.0, 0.0], [0.5, 1.0, 0.0], [0.5, 1.0, 1.0], [0.5, 0.1 + 0.2, 1.0]];
+        let walls = vec![
+            WallShape::Plane { point: [0.0; 3], normal: [0.0, 1.0, 0.0] },
+            WallShape::Mesh { vertices: verts.clone(), triangles: vec![[0, 1, 2], [0, 2, 3]] },
+        ];
+        let mut buf = Vec::new();
+        encode_walls_vtp(&walls, [0.0; 3], [1.0; 3], &mut buf);
+        let x = decode_vtk_xml(&buf).unwrap();
+        assert_eq!(x.n_points, 8);
+        let pts = x.array("Points", "Points").unwrap().values.to_f64();
+        assert_eq!(pts.len(), 24);
+        for k in 0..4 {
+            assert_eq!(pts[3 * k + 1], 0.0, "floor corner {k} y");
+            assert_eq!(&pts[12 + 3 * k..15 + 3 * k], &verts[k][..], "mesh vertex {k}");
+        }
+        assert_eq!(x.array("Polys", "offsets").unwrap().values, Values::I64(vec![4, 7, 10]));
+        assert_eq!(x.array("Polys", "connectivity").unwrap().values, Values::I64(vec![0, 1, 2, 3, 4, 5, 6, 4, 6, 7]));
+        assert_eq!(x.array("CellData", "wall").unwrap().values, Values::I64(vec![0, 1, 1]));
+        assert!(String::from_utf8_lossy(&buf).contains("NumberOfPolys=\"3\""));
     }
 
     #[test]
