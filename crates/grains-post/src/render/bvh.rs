@@ -172,6 +172,21 @@ impl Bvh {
 
     /// The nearest sphere hit by the ray from `o` along unit `d` with tmin < t < tmax (m).
     pub fn nearest(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32, scratch: &mut Scratch) -> Option<Hit> {
+        self.nearest_by(o, d, tmax, scratch, |slot| ray_sphere(o, d, &self.spheres[slot as usize], tmin))
+    }
+
+    /// The nearest hit with t < tmax (m) of the ray from `o` along unit `d`, where `hit(slot)` is
+    /// the ray parameter at which it meets the object whose bounding sphere is `spheres[slot]`
+    /// (for spheres [`ray_sphere`]; for other shapes, such as wall triangles, the exact test).
+    #[inline(always)]
+    pub fn nearest_by(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        tmax: f32,
+        scratch: &mut Scratch,
+        mut hit: impl FnMut(u32) -> Option<f32>,
+    ) -> Option<Hit> {
         if self.spheres.is_empty() {
             return None;
         }
@@ -188,11 +203,11 @@ impl Bvh {
             let nd = &self.nodes[node as usize];
             if nd.count & INTERIOR == 0 {
                 let s = nd.first as usize;
-                for (k, ball) in self.spheres[s..s + nd.count as usize].iter().enumerate() {
-                    if let Some(t) = ray_sphere(o, d, ball, tmin) {
+                for k in s..s + nd.count as usize {
+                    if let Some(t) = hit(k as u32) {
                         if t < best {
                             best = t;
-                            slot = (s + k) as u32;
+                            slot = k as u32;
                         }
                     }
                 }

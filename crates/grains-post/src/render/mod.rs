@@ -23,7 +23,7 @@ mod tests;
 use crate::{PostError, RunDir};
 use camera::PinholeCamera;
 use grains_core::output::atomic::write_atomic;
-use grains_core::Frame;
+use grains_core::{Frame, WallShape};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use scene::{Bounds, Paint, RenderScene, Setup};
@@ -193,7 +193,20 @@ pub fn render_frame(
     samples: u32,
     time_label: bool,
 ) -> (shade::Rendered, f64) {
-    let scene = RenderScene::build(frame, setup, camera);
+    render_frame_at(frame, None, setup, camera, samples, time_label)
+}
+
+/// [`render_frame`] with `walls`, the walls at the frame's time (for walls that move), instead of
+/// the setup's when given.
+pub fn render_frame_at(
+    frame: &Frame,
+    walls: Option<&[WallShape]>,
+    setup: &Setup,
+    camera: &PinholeCamera,
+    samples: u32,
+    time_label: bool,
+) -> (shade::Rendered, f64) {
+    let scene = RenderScene::build_at(frame, walls, setup, camera);
     let mut img = shade::render(&scene, camera, samples);
     let mut canvas = overlay::Canvas { rgb: &mut img.rgb, width: img.width, height: img.height };
     if let Paint::Speed { lo, hi } = setup.paint {
@@ -302,7 +315,10 @@ pub fn run(args: &RenderArgs) -> Result<(), PostError> {
             Paint::Speed { lo, hi }
         }
     };
+    // Planes are clipped to the region of all rendered frames (fixed in the setup); walls that
+    // move are drawn where they are at each frame's time.
     let setup = Setup::new(&bounds, &run.walls(), g, paint, camera.position);
+    let moving = run.walls_move();
 
     let out_dir = args.out.clone().unwrap_or_else(|| args.dir.join("render"));
     std::fs::create_dir_all(&out_dir).map_err(|e| PostError::io(format!("creating {}", out_dir.display()), e))?;
@@ -340,8 +356,9 @@ pub fn run(args: &RenderArgs) -> Result<(), PostError> {
         };
         let path = out_dir.join(format!("frame_{i:04}.png"));
         let prev = pending.take();
+        let walls_now = if moving { Some(run.walls_at(frame.time)) } else { None };
         let (rendered, written) = rayon::join(
-            || render_frame(frame, &setup, &camera, args.samples, !args.no_time),
+            || render_frame_at(frame, walls_now.as_deref(), &setup, &camera, args.samples, !args.no_time),
             || prev.map(|(p, img)| write(&p, &img)).transpose(),
         );
         written?;

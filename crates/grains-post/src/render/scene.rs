@@ -3,6 +3,14 @@
 //! [`Setup`] holds what stays fixed over a whole render (bounds over all rendered frames, the wall
 //! region, colours); [`RenderScene::build`] turns one [`Frame`] into camera-relative single
 //! precision geometry for the tracer.
+//!
+//! Walls: an infinite plane is drawn clipped to [`Setup::region`], a box around everything the
+//! particles occupy in all rendered frames (so a floor holds still through the video); a finite
+//! wall (box, cylinder, cone, disc, STL mesh: [`WallShape::Mesh`]) is drawn as its triangles, in a
+//! BVH of their bounding spheres. Each triangle's normal is turned towards the particles' centre
+//! of mass and the triangle is drawn only when the camera is on that side, so the near side of a
+//! drum or hopper is culled and its far, inner side shows behind the particles. Walls receive the
+//! particles' shadows but cast none.
 
 use super::bvh::{Ball, Bvh};
 use super::camera::PinholeCamera;
@@ -111,8 +119,16 @@ pub struct WallDraw {
 pub struct Setup {
     /// Unit up direction (against gravity), world.
     pub up: [f64; 3],
-    /// Walls to draw (the scene's planes, or one ground plane under the particles).
+    /// Planes to draw (the scene's planes, or one ground plane under the particles when the scene
+    /// has no wall at all).
     pub walls: Vec<WallDraw>,
+    /// True when `walls` is that stand-in ground plane, not the scene's.
+    pub ground: bool,
+    /// The finite walls ([`WallShape::Mesh`], vertices in m) as given to [`Setup::new`]; drawn
+    /// when a frame comes without walls of its own ([`RenderScene::build`]).
+    pub meshes: Vec<WallShape>,
+    /// Centre of the particle bounds, m: where mesh normals turn to when a frame has no particle.
+    pub centre: [f64; 3],
     /// Walls are drawn only inside this box (m), ignoring the axis nearest each wall's normal.
     pub region: ([f64; 3], [f64; 3]),
     /// Edge of a floor checker tile, m.
@@ -159,21 +175,63 @@ impl Setup {
         let cam_dist = (DVec3::from(camera) - centre).length();
         let margin = max_ext.max(if cam_dist.is_finite() { cam_dist } else { 0.0 }) + 4.0 * rmax;
         let region = ((lo - margin).to_array(), (hi + margin).to_array());
-        let mut draw: Vec<WallDraw> = walls
-            .iter()
-            .filter_map(|w| match w {
-                WallShape::Plane { point, normal } => {
-                    unit(DVec3::from(*normal)).map(|n| WallDraw { point: *point, normal: n.to_array() })
-                }
-                WallShape::Mesh { .. } => None,
-            })
-            .collect();
-        if draw.is_empty() {
+        let mut draw = planes_of(walls);
+        let meshes: Vec<WallShape> = walls.iter().filter(|w| matches!(w, WallShape::Mesh { .. })).cloned().collect();
+        let ground = draw.is_empty() && meshes.is_empty();
+        if ground {
             let h = if bounds.is_empty() { lo.dot(up) } else { bounds.min_height };
             draw.push(WallDraw { point: (up * h).to_array(), normal: up.to_array() });
         }
-        // Tiles of about an eighth of the particle cloud, never smaller than a particle radius.
-        Setup { up: up.to_array(), walls: draw, region, tile: nice_length((max_ext / 8.0).max(rmax)), paint }
+        Setup {
+            up: up.to_array(),
+            walls: draw,
+            ground,
+            meshes,
+            centre: centre.to_array(),
+            region,
+            // Tiles of about an eighth of the particle cloud, never smaller than a particle radius.
+            tile: nice_length((max_ext / 8.0).max(rmax)),
+            paint,
+        }
+    }
+}
+
+/// The planes among `walls`, with unit normals (planes with a zero normal are left out).
+fn planes_of(walls: &[WallShape]) -> Vec<WallDraw> {
+    walls
+        .iter()
+        .filter_map(|w| match w {
+            WallShape::Plane { point, normal } => {
+                unit(DVec3::from(*normal)).map(|n| WallDraw { point: *point, normal: n.to_array() })
+            }
+            WallShape::Mesh { .. } => None,
+        })
+        .collect()
+}
+
+/// A wall triangle as the tracer sees it (camera-relative, m).
+#[derive(Debug, Clone, Copy)]
+pub struct TriR {
+    /// First vertex, m (camera-relative).
+    pub a: Vec3,
+    /// Edges b − a and c − a, m.
+    pub e1: Vec3,
+    pub e2: Vec3,
+    /// Unit normal, on the side of the particles' centre of mass (and of the camera).
+    pub n: Vec3,
+    /// The coordinate axis nearest the normal: the checker is drawn in the other two.
+    pub skip: usize,
+    /// The two checker colours (linear RGB): the floor's when facing up (n·up > 0.7).
+    pub ca: Vec3,
+    pub cb: Vec3,
+}
+
+/// Checker colours (linear RGB) of a wall with unit normal `n`: a floor's when it faces `up`.
+fn wall_colours(n: DVec3, up: DVec3) -> (Vec3, Vec3) {
+    if n.dot(up) > 0.7 {
+        (rgb8(206, 204, 200), rgb8(170, 168, 166))
+    } else {
+        (rgb8(196, 204, 214), rgb8(168, 178, 192))
     }
 }
 
@@ -213,6 +271,17 @@ pub struct RenderScene {
     pub texture: Option<Arc<Texture>>,
     /// Walls that face the camera.
     pub planes: Vec<PlaneR>,
+    /// Bounding spheres of the wall triangles that face the camera, in a BVH.
+    pub tri_bvh: Bvh,
+    /// Those triangles, in `tri_bvh` leaf order.
+    pub tris: Vec<TriR>,
+    /// Checker of the triangles, in world coordinates projected along each triangle's dominant
+    /// normal axis: the cell of camera-relative x is ⌊x·inv_tile + phase3⌋ on the other two axes
+    /// (phase3 = camera position / tile, modulo 2), so a floor triangle's checker is the floor
+    /// plane's.
+    pub phase3: Vec3,
+    /// 1 / tile edge, 1/m.
+    pub inv_tile: f32,
     /// Unit direction towards the sun.
     pub sun: Vec3,
     /// Unit up.
@@ -224,21 +293,34 @@ pub struct RenderScene {
 }
 
 impl RenderScene {
-    /// Build the frame's geometry relative to `camera`.
+    /// Build the frame's geometry relative to `camera`, with the walls of the setup.
     pub fn build(frame: &Frame, setup: &Setup, camera: &PinholeCamera) -> RenderScene {
+        RenderScene::build_at(frame, None, setup, camera)
+    }
+
+    /// Build the frame's geometry relative to `camera`, with `walls` (the walls at the frame's
+    /// time, for walls that move) or, when `None`, the walls of the setup. Planes keep the
+    /// setup's clip region either way.
+    pub fn build_at(frame: &Frame, walls: Option<&[WallShape]>, setup: &Setup, camera: &PinholeCamera) -> RenderScene {
         let cam = DVec3::from(camera.position);
         let rel = |p: [f64; 3]| camera_relative(p, cam);
         let n = frame.len();
         let mut balls = Vec::with_capacity(n);
         let mut keep = Vec::with_capacity(n);
+        // Centre of mass (weights r³, equal densities), m.
+        let (mut msum, mut mc) = (0.0, DVec3::ZERO);
         for i in 0..n {
             let p = frame.position[i];
             let r = frame.radius.get(i).copied().unwrap_or(0.0);
             if p.iter().all(|v| v.is_finite()) && r.is_finite() && r > 0.0 {
                 balls.push(Ball { c: rel(p), r: r as f32 });
                 keep.push(i);
+                let m = r * r * r;
+                msum += m;
+                mc += m * DVec3::from(p);
             }
         }
+        let com = if msum > 0.0 && (mc / msum).is_finite() { mc / msum } else { DVec3::from(setup.centre) };
         let t0 = std::time::Instant::now();
         let bvh = Bvh::build(&balls);
         let bvh_seconds = t0.elapsed().as_secs_f64();
@@ -260,8 +342,15 @@ impl RenderScene {
         };
 
         let up = DVec3::from(setup.up);
-        let planes = setup
-            .walls
+        let frame_planes;
+        let plane_walls = match walls {
+            Some(w) if !setup.ground => {
+                frame_planes = planes_of(w);
+                &frame_planes
+            }
+            _ => &setup.walls,
+        };
+        let planes = plane_walls
             .iter()
             .filter(|w| DVec3::from(w.normal).dot(cam - DVec3::from(w.point)) > 0.0)
             .map(|w| {
@@ -272,12 +361,7 @@ impl RenderScene {
                 let e1 = unit(helper.cross(n)).unwrap_or(DVec3::X);
                 let e2 = n.cross(e1);
                 let inv_tile = 1.0 / setup.tile;
-                let is_floor = n.dot(up) > 0.7;
-                let (ca, cb) = if is_floor {
-                    (rgb8(206, 204, 200), rgb8(170, 168, 166))
-                } else {
-                    (rgb8(196, 204, 214), rgb8(168, 178, 192))
-                };
+                let (ca, cb) = wall_colours(n, up);
                 PlaneR {
                     p: rel(w.point),
                     n: n.as_vec3(),
@@ -294,6 +378,48 @@ impl RenderScene {
             })
             .collect();
 
+        // Wall triangles: normal towards the centre of mass, kept when the camera is on that side.
+        let mut tris = Vec::new();
+        let colours = [wall_colours(up, up), wall_colours(DVec3::ZERO, up)];
+        for w in walls.unwrap_or(&setup.meshes) {
+            let WallShape::Mesh { vertices, triangles } = w else { continue };
+            for t in triangles {
+                let get = |i: u32| vertices.get(i as usize).copied();
+                let (Some(a), Some(b), Some(c)) = (get(t[0]), get(t[1]), get(t[2])) else { continue };
+                let (a, b, c) = (DVec3::from(a), DVec3::from(b), DVec3::from(c));
+                let Some(mut nrm) = unit((b - a).cross(c - a)) else { continue };
+                if nrm.dot(com - a) < 0.0 {
+                    nrm = -nrm;
+                }
+                if nrm.dot(cam - a) <= 0.0 {
+                    continue;
+                }
+                let k = if nrm.dot(up) > 0.7 { 0 } else { 1 };
+                tris.push(TriR {
+                    a: (a - cam).as_vec3(),
+                    e1: (b - a).as_vec3(),
+                    e2: (c - a).as_vec3(),
+                    n: nrm.as_vec3(),
+                    skip: (0..3).max_by(|&i, &j| nrm[i].abs().total_cmp(&nrm[j].abs())).unwrap_or(1),
+                    ca: colours[k].0,
+                    cb: colours[k].1,
+                });
+            }
+        }
+        let bounds: Vec<Ball> = tris
+            .iter()
+            .map(|t| {
+                let c = t.a + (t.e1 + t.e2) * (1.0 / 3.0);
+                let r = [t.a, t.a + t.e1, t.a + t.e2].iter().map(|v| (*v - c).length()).fold(0.0f32, f32::max);
+                // A little slack for the rounding of the hit test.
+                Ball { c, r: r * (1.0 + 1e-5) + 1e-7 }
+            })
+            .collect();
+        let tri_bvh = Bvh::build(&bounds);
+        let tris = tri_bvh.index.iter().map(|&k| tris[k as usize]).collect();
+        let inv_tile = 1.0 / setup.tile;
+        let phase3 = (cam * inv_tile).to_array().map(|x| x.rem_euclid(2.0) as f32);
+
         // The sun: high, a little behind the camera and to its left, so shadows fall down, away
         // and to the right, and the lit side faces the viewer.
         let back = -DVec3::from(camera.forward);
@@ -305,6 +431,10 @@ impl RenderScene {
             colour,
             texture,
             planes,
+            tri_bvh,
+            tris,
+            phase3: Vec3::from_array(phase3),
+            inv_tile: inv_tile as f32,
             sun: sun.as_vec3(),
             up: up.as_vec3(),
             time: frame.time,

@@ -1,11 +1,11 @@
-//! The tracer: primary rays through stratified sub-pixel samples, nearest hit among spheres (BVH)
-//! and walls, a sun with shadow rays through the same BVH, a sky-dome ambient term, and a small
+//! The tracer: primary rays through stratified sub-pixel samples, nearest hit among spheres (BVH),
+//! planes and wall triangles (a second BVH), a sun with shadow rays through the same BVH, a sky-dome ambient term, and a small
 //! specular highlight on the spheres. Shading is in linear light; pixels are stored as sRGB.
 
 use super::bvh::Scratch;
 use super::camera::PinholeCamera;
 use super::math::floor_i;
-use super::scene::{PlaneR, RenderScene};
+use super::scene::{PlaneR, RenderScene, TriR};
 use super::texture::{linear_to_srgb, rgb8};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -102,6 +102,30 @@ fn hit_plane(pl: &PlaneR, d: Vec3, tmax: f32) -> Option<f32> {
     Some(t)
 }
 
+/// Ray–triangle (Möller & Trumbore 1997): distance along unit `d` from `o` to the triangle, if
+/// beyond `tmin`. Both faces are hit; the tracer keeps only triangles facing the camera.
+#[inline(always)]
+fn ray_tri(o: Vec3, d: Vec3, tr: &TriR, tmin: f32) -> Option<f32> {
+    let p = d.cross(tr.e2);
+    let det = tr.e1.dot(p);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = o - tr.a;
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(tr.e1);
+    let v = d.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = tr.e2.dot(q) * inv;
+    (t > tmin).then_some(t)
+}
+
 /// Background: a soft studio gradient from the horizon to the zenith.
 #[inline]
 fn sky(scene: &RenderScene, d: Vec3) -> Vec3 {
@@ -128,25 +152,42 @@ fn trace(scene: &RenderScene, d: Vec3, pixel_angle: f32, scratch: &mut Scratch) 
             plane = Some(pl);
         }
     }
+    let tri = scene.tri_bvh.nearest_by(o, d, tmax, scratch, |k| ray_tri(o, d, &scene.tris[k as usize], 0.0));
     let l = scene.sun;
     let ambient = |n: Vec3| SKY * (0.7 + 0.3 * n.dot(scene.up));
-    if let Some(pl) = plane {
-        let x = d * tmax;
-        let ndl = pl.n.dot(l).max(0.0);
-        let lit = if ndl > 0.0 && !scene.bvh.occluded(x + pl.n * (tmax * 1e-5), l, 0.0, f32::INFINITY, scratch) {
+    // A wall point x at distance t with unit normal n (towards the viewer), checker cell parity
+    // `odd`, tile size 1/inv_tile and colours ca, cb: lit by the sun unless a sphere shadows it.
+    let mut wall = |x: Vec3, t: f32, n: Vec3, odd: bool, inv_tile: f32, (ca, cb): (Vec3, Vec3)| {
+        let ndl = n.dot(l).max(0.0);
+        let lit = if ndl > 0.0 && !scene.bvh.occluded(x + n * (t * 1e-5), l, 0.0, f32::INFINITY, scratch) {
             ndl
         } else {
             0.0
         };
-        // Checker in world coordinates; contrast fades as a tile shrinks to a few pixels.
+        // Contrast fades as a tile shrinks to a few pixels.
+        let footprint = t * pixel_angle * inv_tile / (-d.dot(n)).max(0.05);
+        let fade = (1.0 - (footprint - 0.25) / 0.5).clamp(0.0, 1.0);
+        let mean = (ca + cb) * 0.5;
+        let base = mean.lerp(if odd { cb } else { ca }, fade);
+        Sample { colour: base * (SUN * lit + ambient(n)), sphere: false }
+    };
+    if let Some(h) = tri {
+        let tr = &scene.tris[h.slot as usize];
+        let x = d * h.t;
+        // Checker in world coordinates on the two axes other than the normal's (on a floor
+        // y = const: the planes' x–z checker).
+        let c = x * scene.inv_tile + scene.phase3;
+        let cells: i64 = (0..3).filter(|&k| k != tr.skip).map(|k| floor_i(c[k])).sum();
+        let odd = (cells & 1) == 1;
+        return wall(x, h.t, tr.n, odd, scene.inv_tile, (tr.ca, tr.cb));
+    }
+    if let Some(pl) = plane {
+        let x = d * tmax;
+        // Checker in world coordinates.
         let a = x.dot(pl.e1) * pl.inv_tile + pl.phase.0;
         let b = x.dot(pl.e2) * pl.inv_tile + pl.phase.1;
         let odd = ((floor_i(a) + floor_i(b)) & 1) == 1;
-        let footprint = tmax * pixel_angle * pl.inv_tile / (-d.dot(pl.n)).max(0.05);
-        let fade = (1.0 - (footprint - 0.25) / 0.5).clamp(0.0, 1.0);
-        let mean = (pl.ca + pl.cb) * 0.5;
-        let base = mean.lerp(if odd { pl.cb } else { pl.ca }, fade);
-        return Sample { colour: base * (SUN * lit + ambient(pl.n)), sphere: false };
+        return wall(x, tmax, pl.n, odd, pl.inv_tile, (pl.ca, pl.cb));
     }
     let Some(h) = sphere_hit else {
         return Sample { colour: sky(scene, d), sphere: false };

@@ -246,3 +246,117 @@ fn speed_range_is_widened_when_all_speeds_are_equal() {
     assert_eq!(super::speed_range((0.0, 0.0)), (0.0, 1.0));
     assert_eq!(super::speed_range((f64::INFINITY, f64::NEG_INFINITY)), (0.0, 1.0));
 }
+
+/// A square of two triangles in the plane `axis` = `at` (axis 1: y, axis 2: z), |other coords|
+/// ≤ `half` around (`cx`, `cy`) on the two other axes, in that axis order.
+fn square(axis: usize, at: f64, (cx, cy): (f64, f64), half: f64) -> WallShape {
+    let others: Vec<usize> = (0..3).filter(|&k| k != axis).collect();
+    let corner = |a: f64, b: f64| {
+        let mut p = [0.0; 3];
+        p[axis] = at;
+        p[others[0]] = cx + a * half;
+        p[others[1]] = cy + b * half;
+        p
+    };
+    WallShape::Mesh {
+        vertices: vec![corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)],
+        // Deliberately one triangle wound each way: the renderer orients them itself.
+        triangles: vec![[0, 1, 2], [0, 3, 2]],
+    }
+}
+
+#[test]
+fn a_mesh_floor_is_drawn_where_it_is_and_leaves_the_particle_unchanged() {
+    // Camera 2 m above the origin looking straight down (image right = +x, image down = +z),
+    // 40° fov, 160×160, one sample at each pixel centre. By hand: f = 80 / tan 20° px, and the
+    // ray of pixel (i, j) meets the floor y = 0 at x = 2 (i + 0.5 − 80) / f, z = 2 (j + 0.5 − 80) / f.
+    // A mesh floor [−0.4, 0.4]² at y = 0 (two triangles) must show exactly where the plane floor
+    // y = 0 shows (same checker, same shadow), and the background beyond it; the sphere (r = 0.1 m
+    // resting on it at (0.25, 0.1, 0)) must be the same pixels in every case.
+    let (w, h) = (160u32, 160u32);
+    let cam = PinholeCamera::look_at([0.0, 2.0, 0.0], [0.0; 3], [0.0, 0.0, -1.0], 40.0, w, h).unwrap();
+    let fr = frame(&[[0.25, 0.1, 0.0]], &[0.1], &[[1.0, 0.0, 0.0, 0.0]]);
+    let mesh = [square(1, 0.0, (0.0, 0.0), 0.4)];
+    let plane = [WallShape::Plane { point: [0.0; 3], normal: [0.0, 1.0, 0.0] }];
+    let away = [square(1, 0.0, (100.0, 0.0), 0.4)]; // out of view: background only
+    let render = |walls: &[WallShape]| render_frame(&fr, &setup_for(&[&fr], walls, beach(), &cam), &cam, 1, false).0;
+    let (a, b, c) = (render(&mesh), render(&plane), render(&away));
+    assert_eq!(a.coverage, b.coverage, "sphere pixels differ between mesh and plane floors");
+    assert_eq!(a.coverage, c.coverage, "sphere pixels differ with and without the mesh floor");
+    let f = 80.0 / 20f64.to_radians().tan();
+    // Sphere area by hand (as in the first test): π (r/d)² f² / cos³θ, within 10 % at one sample.
+    let (dx, dy) = (0.25f64, 1.9f64);
+    let d = (dx * dx + dy * dy).sqrt();
+    let area: f32 = a.coverage.iter().sum();
+    let expect = std::f64::consts::PI * (0.1 / d).powi(2) * f * f / (dy / d).powi(3);
+    assert!((area as f64 / expect - 1.0).abs() < 0.1, "sphere area {area} px², by hand {expect:.1}");
+    let margin = 2.0 * 2.0 / f; // two pixels on the floor, m
+    let (mut inside, mut same, mut floor_not_bg, mut outside) = (0, 0, 0, 0);
+    for j in 0..h as usize {
+        for i in 0..w as usize {
+            let k = j * w as usize + i;
+            if a.coverage[k] > 0.0 {
+                assert_eq!(a.rgb[3 * k..3 * k + 3], c.rgb[3 * k..3 * k + 3], "sphere pixel ({i}, {j})");
+                continue;
+            }
+            let x = 2.0 * (i as f64 + 0.5 - 80.0) / f;
+            let z = 2.0 * (j as f64 + 0.5 - 80.0) / f;
+            let (pa, pb, pc) = (&a.rgb[3 * k..3 * k + 3], &b.rgb[3 * k..3 * k + 3], &c.rgb[3 * k..3 * k + 3]);
+            if x.abs() < 0.4 - margin && z.abs() < 0.4 - margin {
+                inside += 1;
+                same += pa.iter().zip(pb).all(|(p, q)| p.abs_diff(*q) <= 2) as usize;
+                floor_not_bg += (pa != pc) as usize;
+            } else if x.abs() > 0.4 + margin || z.abs() > 0.4 + margin {
+                outside += 1;
+                assert_eq!(pa, pc, "pixel ({i}, {j}) at ({x:.3}, {z:.3}) m, off the mesh, is not background");
+            }
+        }
+    }
+    eprintln!("mesh floor: {inside} px inside, {same} as the plane floor, {floor_not_bg} unlike the background");
+    // By hand about (2 · (0.4 − margin) · f / 2)² ≈ 7400 px inside, less the sphere's.
+    assert!(inside > 6000 && outside > 5000, "inside {inside}, outside {outside}");
+    assert!(same as f64 >= 0.99 * inside as f64, "only {same} of {inside} floor pixels match the plane floor");
+    assert!(
+        floor_not_bg as f64 >= 0.99 * inside as f64,
+        "{floor_not_bg} of {inside} floor pixels differ from the background"
+    );
+}
+
+#[test]
+fn a_mesh_wall_between_the_camera_and_the_particle_is_culled() {
+    // Camera at z = 3 m looking down −z at a sphere r = 0.3 m at the origin; a square wall of two
+    // triangles, 1 m a side, at z = 0.8 (between them) must not hide the sphere: the picture is
+    // the one without the wall. The same square behind the sphere (z = −0.8) is drawn: its face
+    // towards the particles faces the camera. By hand the sphere covers π (0.3/3)² f² / (1 − (0.3/3)²)
+    // px (the cone of tangent rays, f = 60 / tan 15°).
+    let (w, h) = (120u32, 120u32);
+    let cam = PinholeCamera::look_at([0.0, 0.0, 3.0], [0.0; 3], [0.0, 1.0, 0.0], 30.0, w, h).unwrap();
+    let fr = frame(&[[0.0; 3]], &[0.3], &[[1.0, 0.0, 0.0, 0.0]]);
+    let render = |walls: &[WallShape]| render_frame(&fr, &setup_for(&[&fr], walls, beach(), &cam), &cam, 4, false).0;
+    let front = render(&[square(2, 0.8, (0.0, 0.0), 0.5)]);
+    let back = render(&[square(2, -0.8, (0.0, 0.0), 0.5)]);
+    let none = render(&[square(2, 0.8, (100.0, 0.0), 0.5)]); // out of view
+    assert_eq!(front.coverage, none.coverage, "the front wall hides sphere pixels");
+    assert_eq!(front.rgb, none.rgb, "the front wall is drawn");
+    let f = 60.0 / 15f64.to_radians().tan();
+    let s = 0.3f64 / 3.0;
+    let expect = std::f64::consts::PI * s * s / (1.0 - s * s) * f * f;
+    let area: f32 = front.coverage.iter().sum();
+    assert!((area as f64 / expect - 1.0).abs() < 0.05, "sphere area {area} px², by hand {expect:.1}");
+    // The back wall spans ±0.5 m at depth 3.8 m: ±0.5 f / 3.8 ≈ ±29.5 px around the centre.
+    // Pixels within 25 px of the centre but off the sphere's image (radius ≈ f·s ≈ 22.4 px,
+    // 23.5 with margin) must show it.
+    let (mut shown, mut total) = (0, 0);
+    for j in 0..h as usize {
+        for i in 0..w as usize {
+            let (x, y) = (i as f64 + 0.5 - 60.0, j as f64 + 0.5 - 60.0);
+            let r = x.abs().max(y.abs());
+            if r < 25.0 && (x * x + y * y).sqrt() > 23.5 {
+                let k = j * w as usize + i;
+                total += 1;
+                shown += (back.rgb[3 * k..3 * k + 3] != none.rgb[3 * k..3 * k + 3]) as usize;
+            }
+        }
+    }
+    assert!(total > 100 && shown == total, "back wall shows in {shown} of {total} pixels around the sphere");
+}
