@@ -7,7 +7,10 @@
 //! - per particle an animation channel for translation (m) and one for rotation (unit quaternion,
 //!   glTF order `[x, y, z, w]`), keyed at every output frame with LINEAR interpolation; key times are
 //!   simulation time in seconds divided by `--speed`, so playback runs at simulation speed by default;
-//! - each plane wall as a square clipped to the region the particles visit;
+//! - each plane wall as a square clipped to the region the particles visit, each finite wall (box,
+//!   cylinder, cone, disc, STL mesh) as its triangles (a double-sided mesh, normals left to the
+//!   importer). Walls are static, drawn where they are at t = 0: when the scene's walls move, the
+//!   export says so ([`SceneSummary::walls_note`]) and moving walls stand at their start position;
 //! - a perspective camera looking along −z at the x–y plane, framing that region, and a sun
 //!   (KHR_lights_punctual directional light).
 //!
@@ -211,8 +214,10 @@ pub struct SceneOptions {
     pub aspect: f64,
     /// Use this camera instead of framing the run.
     pub camera: Option<Camera>,
-    /// Plane walls to draw.
+    /// Walls to draw (planes and meshes, m), at the start of the run.
     pub walls: Vec<WallShape>,
+    /// Whether the scene's walls move (they are still drawn as in `walls`; the summary says so).
+    pub walls_move: bool,
 }
 
 impl Default for SceneOptions {
@@ -224,6 +229,7 @@ impl Default for SceneOptions {
             aspect: 16.0 / 9.0,
             camera: None,
             walls: Vec::new(),
+            walls_move: false,
         }
     }
 }
@@ -449,6 +455,10 @@ pub struct SceneSummary {
     pub n_keys: usize,
     /// Number of particle nodes.
     pub n_particles: usize,
+    /// Number of wall nodes (one per drawn wall).
+    pub n_walls: usize,
+    /// A note for the user about the walls, when they move: they are drawn at their start position.
+    pub walls_note: Option<String>,
 }
 
 /// Write the GLB of `track` to `path` (atomically).
@@ -515,6 +525,9 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
         .collect();
     let wall_material = materials.len();
     materials.push(json!({"name": "wall", "pbrMetallicRoughness": {"baseColorFactor": [0.55, 0.57, 0.6, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.9}}));
+    // Mesh walls: their triangles' winding need not be consistent (STL files), so both faces show.
+    let mesh_wall_material = materials.len();
+    materials.push(json!({"name": "wall_mesh", "doubleSided": true, "pbrMetallicRoughness": {"baseColorFactor": [0.55, 0.57, 0.6, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.9}}));
     let sphere_mesh = |m: u32, name: String| {
         let mi = used.binary_search(&m).unwrap_or(0);
         json!({"name": name, "primitives": [{"attributes": {"POSITION": a_pos, "NORMAL": a_nrm, "TEXCOORD_0": a_uv}, "indices": a_idx, "material": mi, "mode": 4}]})
@@ -565,8 +578,41 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
     let quad_idx = bin
         .bytes([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()).collect(), Some(glb::ELEMENT_ARRAY_BUFFER));
     let a_quad_idx = add_accessor(json!({"bufferView": quad_idx, "componentType": 5123, "count": 6, "type": "SCALAR"}));
+    let mut n_walls = 0;
     for (k, w) in opts.walls.iter().enumerate() {
-        let WallShape::Plane { point, normal } = w else { continue };
+        let (point, normal) = match w {
+            WallShape::Plane { point, normal } => (point, normal),
+            WallShape::Mesh { vertices, triangles } => {
+                let idx: Vec<u32> = triangles
+                    .iter()
+                    .filter(|t| t.iter().all(|&i| (i as usize) < vertices.len()))
+                    .flatten()
+                    .copied()
+                    .collect();
+                if idx.is_empty() {
+                    continue;
+                }
+                let pos: Vec<[f32; 3]> = vertices.iter().map(|v| v.map(|x| x as f32)).collect();
+                let (wmin, wmax) = min_max3(&pos);
+                let v = bin.bytes(vec3_bytes(&pos), Some(glb::ARRAY_BUFFER));
+                let ap = add_accessor(json!({"bufferView": v, "componentType": 5126, "count": pos.len(),
+                    "type": "VEC3", "min": wmin, "max": wmax}));
+                let (ibytes, itype) = if pos.len() <= u16::MAX as usize {
+                    (idx.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect(), 5123)
+                } else {
+                    (idx.iter().flat_map(|&i| i.to_le_bytes()).collect(), 5125)
+                };
+                let v = bin.bytes(ibytes, Some(glb::ELEMENT_ARRAY_BUFFER));
+                let ai = add_accessor(
+                    json!({"bufferView": v, "componentType": itype, "count": idx.len(), "type": "SCALAR"}),
+                );
+                meshes.push(json!({"name": format!("wall_{k}"), "primitives": [{"attributes": {"POSITION": ap},
+                    "indices": ai, "material": mesh_wall_material, "mode": 4}]}));
+                nodes.push(json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1}));
+                n_walls += 1;
+                continue;
+            }
+        };
         let corners = wall_quad(*point, *normal, lo, hi).map(|c| c.map(|x| x as f32));
         let nrm = norm3(*normal).map(|x| x as f32);
         let (wmin, wmax) = min_max3(&corners);
@@ -578,7 +624,10 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
         let an = add_accessor(json!({"bufferView": v, "componentType": 5126, "count": 4, "type": "VEC3"}));
         meshes.push(json!({"name": format!("wall_{k}"), "primitives": [{"attributes": {"POSITION": ap, "NORMAL": an}, "indices": a_quad_idx, "material": wall_material, "mode": 4}]}));
         nodes.push(json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1}));
+        n_walls += 1;
     }
+    let walls_note = (opts.walls_move && n_walls > 0)
+        .then(|| "the scene's walls move; they are drawn at their start position (t = 0 s)".to_string());
 
     // Camera and sun.
     let cam = match &opts.camera {
@@ -625,6 +674,8 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
         time_range: (times[0] as f64, times[nf - 1] as f64),
         n_keys: nf,
         n_particles: n,
+        n_walls,
+        walls_note,
     })
 }
 
@@ -729,6 +780,7 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
         aspect: args.width as f64 / args.height as f64,
         camera,
         walls: if args.no_walls { Vec::new() } else { run.walls() },
+        walls_move: run.walls_move(),
     };
     let glb_path = out.join("scene.glb");
     let s = write_scene(&track, &opts, &glb_path)?;
@@ -746,6 +798,9 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
         s.time_range.1,
         start.elapsed().as_secs_f64()
     );
+    if let Some(note) = &s.walls_note {
+        println!("note: {note}");
+    }
     println!("wrote {}", py.display());
     println!("render: blender -b -P {} -a", py.display());
     Ok(())

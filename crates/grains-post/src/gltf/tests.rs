@@ -393,3 +393,86 @@ fn open_py_is_filled_in_and_parses() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Index values of accessor `a` (UNSIGNED_SHORT or UNSIGNED_INT), read by the spec's layout.
+fn indices(g: &Parsed, a: usize) -> Vec<u32> {
+    let acc = &g.json["accessors"][a];
+    let view = &g.json["bufferViews"][acc["bufferView"].as_u64().unwrap() as usize];
+    let off = view["byteOffset"].as_u64().unwrap_or(0) as usize + acc["byteOffset"].as_u64().unwrap_or(0) as usize;
+    let n = acc["count"].as_u64().unwrap() as usize;
+    match acc["componentType"].as_u64().unwrap() {
+        5123 => {
+            (0..n).map(|k| u16::from_le_bytes(g.bin[off + 2 * k..off + 2 * k + 2].try_into().unwrap()) as u32).collect()
+        }
+        5125 => (0..n).map(|k| u32_at(&g.bin, off + 4 * k)).collect(),
+        t => panic!("index component type {t}"),
+    }
+}
+
+#[test]
+fn mesh_walls_become_one_mesh_each_with_their_vertices_and_triangles() {
+    // Walls: a floor plane, a closed box 0.2 × 0.1 × 0.3 m (8 vertices, 12 triangles) and a square
+    // of two triangles (4 vertices). By the spec's layout the GLB must hold one mesh per wall,
+    // named after its index: the plane a 4-corner quad, the box 8 positions and 36 indices, the
+    // square 4 positions and 6 indices, positions equal to the input in single precision.
+    let frames = synthetic_frames(2, 3);
+    let track = track_of(&frames);
+    let bx: Vec<[f64; 3]> =
+        (0..8).map(|c| [0.2 * (c & 1) as f64, 0.1 * ((c >> 1) & 1) as f64, 0.3 * (c >> 2) as f64]).collect();
+    let box_tris: Vec<[u32; 3]> = vec![
+        [0, 2, 3],
+        [0, 3, 1],
+        [4, 5, 7],
+        [4, 7, 6],
+        [0, 1, 5],
+        [0, 5, 4],
+        [2, 6, 7],
+        [2, 7, 3],
+        [0, 4, 6],
+        [0, 6, 2],
+        [1, 3, 7],
+        [1, 7, 5],
+    ];
+    let sq = vec![[0.0, 0.5, 0.0], [1.0, 0.5, 0.0], [1.0, 0.5, 1.0], [0.0, 0.5, 1.0]];
+    let walls = vec![
+        WallShape::Plane { point: [0.0; 3], normal: [0.0, 1.0, 0.0] },
+        WallShape::Mesh { vertices: bx.clone(), triangles: box_tris.clone() },
+        WallShape::Mesh { vertices: sq.clone(), triangles: vec![[0, 1, 2], [0, 2, 3]] },
+    ];
+    let dir = temp("mesh-walls");
+    let path = dir.join("scene.glb");
+    let opts = SceneOptions { walls: walls.clone(), walls_move: true, ..SceneOptions::default() };
+    let summary = write_scene(&track, &opts, &path).unwrap();
+    assert_eq!(summary.n_walls, 3);
+    assert!(summary.walls_note.as_deref().unwrap().contains("start position"));
+    let g = parse_glb(&std::fs::read(&path).unwrap());
+    let j = &g.json;
+    let node = |name: &str| j["nodes"].as_array().unwrap().iter().find(|n| n["name"] == name).cloned();
+    let prim = |k: usize| {
+        let n = node(&format!("wall_{k}")).unwrap_or_else(|| panic!("no node wall_{k}"));
+        j["meshes"][n["mesh"].as_u64().unwrap() as usize]["primitives"][0].clone()
+    };
+    let pos = |p: &Value| g.floats(p["attributes"]["POSITION"].as_u64().unwrap() as usize);
+    assert_eq!(pos(&prim(0)).len(), 4 * 3, "plane: a quad");
+    for (k, verts, tris) in [(1, &bx, &box_tris), (2, &sq, &vec![[0, 1, 2], [0, 2, 3]])] {
+        let p = prim(k);
+        assert_eq!(p["mode"], 4, "triangles");
+        let expect: Vec<f32> = verts.iter().flatten().map(|&x| x as f32).collect();
+        assert_eq!(pos(&p), expect, "wall {k} vertices");
+        let idx = indices(&g, p["indices"].as_u64().unwrap() as usize);
+        assert_eq!(idx, tris.iter().flatten().copied().collect::<Vec<u32>>(), "wall {k} triangles");
+        assert_eq!(j["materials"][p["material"].as_u64().unwrap() as usize]["doubleSided"], true);
+    }
+    // Static walls: no animation channel targets a wall node.
+    let wall_nodes: Vec<usize> = (0..j["nodes"].as_array().unwrap().len())
+        .filter(|&i| j["nodes"][i]["name"].as_str().unwrap().starts_with("wall_"))
+        .collect();
+    assert_eq!(wall_nodes.len(), 3);
+    for ch in j["animations"][0]["channels"].as_array().unwrap() {
+        assert!(!wall_nodes.contains(&(ch["target"]["node"].as_u64().unwrap() as usize)));
+    }
+    // Walls that do not move: no note.
+    let still = write_scene(&track, &SceneOptions { walls, ..SceneOptions::default() }, &path).unwrap();
+    assert_eq!(still.walls_note, None);
+    let _ = std::fs::remove_dir_all(&dir);
+}
