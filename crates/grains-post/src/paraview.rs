@@ -478,6 +478,37 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
     }
 
+    /// Mesh walls need nothing of their own: the walls series is read with a PVDReader and its
+    /// polygons (quads or triangles alike) shown as a surface. A run whose walls file holds one
+    /// mesh of two triangles gets the same walls block, and that file holds 2 polygons.
+    #[test]
+    fn mesh_walls_are_shown_as_a_surface() {
+        use grains_core::output::vtp::{decode_vtk_xml, write_walls_vtp};
+        let d = temp_dir("pv-mesh");
+        write_run(&d, 2, true);
+        let mesh = grains_core::WallShape::Mesh {
+            vertices: vec![[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.1, 0.0, 0.1], [0.0, 0.0, 0.1]],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        };
+        for k in 0..2 {
+            write_walls_vtp(
+                &d.join(format!("walls/walls_{k:04}.vtp")),
+                std::slice::from_ref(&mesh),
+                [0.0; 3],
+                [1.0; 3],
+            )
+            .unwrap();
+        }
+        let x = decode_vtk_xml(&std::fs::read(d.join("walls/walls_0000.vtp")).unwrap()).unwrap();
+        assert_eq!(x.array("Polys", "offsets").unwrap().values.len(), 2);
+        run(&ParaviewArgs { dir: d.clone() }).unwrap();
+        let text = std::fs::read_to_string(d.join("view.py")).unwrap();
+        assert!(text.contains("WALLS = \"walls.pvd\" "));
+        let block = &text[text.find("pv.PVDReader(registrationName=\"walls\"").expect("walls reader")..];
+        assert!(block.contains("wd.SetRepresentationType(\"Surface\")"), "walls not shown as a surface");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
     #[test]
     fn script_for_a_legacy_run() {
         let d = temp_dir("pv-legacy");
