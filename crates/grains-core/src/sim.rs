@@ -3,11 +3,11 @@
 use crate::contact::{jkr_holds, resolve, Aux, CohesionModel, ContactInput, ContactLaw, NormalModel, RollingModel};
 use crate::error::PhysicsError;
 use crate::frame::Frame;
+use crate::geometry::{Scratch, SurfaceContact};
 use crate::integrate::{drift, kick, kick_drift, pin_fixed};
 use crate::math::{quat_to_wxyz, V3};
 use crate::neighbour::{parallel, NeighbourList};
 use crate::scene::{Integrator, Scene};
-use crate::geometry::{Scratch, SurfaceContact};
 use crate::wall_slots::{displacement_bound, WallNow, WallSlots};
 use crate::world::{effective_from_inverse, effective_radius, World};
 use rayon::prelude::*;
@@ -345,7 +345,14 @@ impl Simulation {
             self.moved_far = false;
             self.list.build(&p.position, &p.radius);
             std::mem::swap(&mut self.slots, &mut self.old_slots);
-            self.slots.build(&self.world.walls, &self.wall_now, &p.position, &p.radius, self.list.skin, self.law.needs_aux());
+            self.slots.build(
+                &self.world.walls,
+                &self.wall_now,
+                &p.position,
+                &p.radius,
+                self.list.skin,
+                self.law.needs_aux(),
+            );
             self.slots.take_history(&self.old_slots);
             self.wall_built.clear();
             self.wall_built.extend(self.wall_now.iter().map(|w| w.pose.pose));

@@ -151,7 +151,8 @@ mod tests {
     fn rotation_carries_points_on_circles_and_velocity_is_tangential() {
         // A point 0.1 m from the z axis turned by ω t = 0.3 rad: analytic (0.1 cos 0.3, 0.1 sin 0.3).
         let base = Pose { rotation: DQuat::IDENTITY, translation: V3::new(0.1, 0.0, 0.0) };
-        let m = [Motion { kind: MotionKind::Rotate { axis: V3::Z, pivot: V3::ZERO, omega: 3.0 }, start: 0.0, stop: 1e9 }];
+        let m =
+            [Motion { kind: MotionKind::Rotate { axis: V3::Z, pivot: V3::ZERO, omega: 3.0 }, start: 0.0, stop: 1e9 }];
         let s = pose_at(&base, &m, 0.1);
         let x = s.pose.to_world(V3::ZERO);
         assert!((x - V3::new(0.1 * 0.3f64.cos(), 0.1 * 0.3f64.sin(), 0.0)).length() < 1e-15);

@@ -292,7 +292,8 @@ impl RunWriter {
                 }
                 if self.walls_move || !inside || self.wall_file.is_empty() {
                     let (lo, hi) = self.wall_region.unwrap_or(([0.0; 3], [0.0; 3]));
-                    let wname = if self.walls_move { format!("walls_{k:04}.vtp") } else { "walls_still.vtp".to_string() };
+                    let wname =
+                        if self.walls_move { format!("walls_{k:04}.vtp") } else { "walls_still.vtp".to_string() };
                     let mut buf = self.files.buffer();
                     vtp::encode_walls_vtp(&self.scene_walls.wall_shapes_at(time), lo, hi, &mut buf);
                     self.files.send(self.dir.join("walls").join(&wname), buf)?;

@@ -206,7 +206,10 @@ impl Scene {
                     },
                     shape => {
                         let (v, t) = shape.tessellate(48);
-                        WallShape::Mesh { vertices: v.iter().map(|x| pose.to_world(*x).to_array()).collect(), triangles: t }
+                        WallShape::Mesh {
+                            vertices: v.iter().map(|x| pose.to_world(*x).to_array()).collect(),
+                            triangles: t,
+                        }
                     }
                 }
             })

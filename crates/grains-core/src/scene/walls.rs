@@ -166,14 +166,7 @@ impl Wall {
 
     /// Contacts (world frame: point, normal from the wall to the centre, distance) of a sphere centre
     /// `x` (m) within `reach` (m) of the wall at pose `pose`; `out` is cleared first.
-    pub fn contacts_at(
-        &self,
-        pose: &Pose,
-        x: V3,
-        reach: f64,
-        scratch: &mut Scratch,
-        out: &mut Vec<SurfaceContact>,
-    ) {
+    pub fn contacts_at(&self, pose: &Pose, x: V3, reach: f64, scratch: &mut Scratch, out: &mut Vec<SurfaceContact>) {
         out.clear();
         if let Shape::Plane { normal } = &self.shape {
             let n = pose.rotation * *normal;
@@ -367,7 +360,9 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
             let c = V3::from_array(need3("center", w.center)?);
             let n = unit("normal", w.normal.unwrap_or([0.0, 1.0, 0.0]))?;
             let size = match &w.size {
-                Some(s) if s.len() == 2 => [ctx.positive(&p("size"), s[0], "size")?, ctx.positive(&p("size"), s[1], "size")?],
+                Some(s) if s.len() == 2 => {
+                    [ctx.positive(&p("size"), s[0], "size")?, ctx.positive(&p("size"), s[1], "size")?]
+                }
                 _ => return Err(ctx.err(&[K("wall"), I(i)], "a rectangle needs `size` = [a, b] (m)")),
             };
             let hole = ctx.non_negative(&p("hole"), w.hole.unwrap_or(0.0), "hole")?;
@@ -381,7 +376,10 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
             let u = (a - n * a.dot(n)).normalize();
             let v = n.cross(u);
             let frame = DQuat::from_mat3(&glam::DMat3::from_cols(u, v, n));
-            (Shape::Rectangle { half: [0.5 * size[0], 0.5 * size[1]], hole }, Pose { rotation: rotation * frame, translation: c })
+            (
+                Shape::Rectangle { half: [0.5 * size[0], 0.5 * size[1]], hole },
+                Pose { rotation: rotation * frame, translation: c },
+            )
         }
         _ => {
             let file = w.file.clone().ok_or_else(|| ctx.err(&[K("wall"), I(i)], "shape `mesh` needs key `file`"))?;
@@ -454,10 +452,8 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
                 }
             }
             other => {
-                return Err(ctx.err(
-                    &q("type"),
-                    format!("unknown motion type `{other}`; allowed: translate, rotate, oscillate"),
-                ))
+                return Err(ctx
+                    .err(&q("type"), format!("unknown motion type `{other}`; allowed: translate, rotate, oscillate")))
             }
         };
         motions.push(Motion { kind, start, stop });
