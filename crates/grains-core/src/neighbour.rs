@@ -204,6 +204,42 @@ impl NeighbourList {
         0.25 * self.skin * self.skin
     }
 
+    /// Keep only particles with `map[i] != u32::MAX`, renumbered to `map[i]` (increasing, so rows stay
+    /// sorted), then `added` particles with empty rows: what a removal or an insertion does to the pairs
+    /// and their history. The next [`NeighbourList::build`] merges from this.
+    pub fn renumber(&mut self, map: &[u32], added: usize) {
+        if self.start.len() != map.len() + 1 {
+            return;
+        }
+        let mut start = vec![0u32];
+        let (mut second, mut spring, mut aux) = (Vec::new(), Vec::new(), Vec::new());
+        for (i, &to) in map.iter().enumerate() {
+            if to == u32::MAX {
+                continue;
+            }
+            for k in self.start[i] as usize..self.start[i + 1] as usize {
+                let j = map[self.second[k] as usize];
+                if j != u32::MAX {
+                    second.push(j);
+                    spring.push(self.spring[k]);
+                    if !self.aux.is_empty() {
+                        aux.push(self.aux[k]);
+                    }
+                }
+            }
+            start.push(second.len() as u32);
+        }
+        for _ in 0..added {
+            start.push(second.len() as u32);
+        }
+        self.start = start;
+        self.second = second;
+        self.spring = spring;
+        self.aux = aux;
+        // The reference no longer matches the particles: the next evaluation rebuilds.
+        self.reference.clear();
+    }
+
     /// Rebuild from positions `pos` (m) and radii `radius` (m), keeping the springs of pairs that remain.
     pub fn build(&mut self, pos: &[V3], radius: &[f64]) {
         let n = pos.len();

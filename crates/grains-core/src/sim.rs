@@ -163,6 +163,8 @@ pub struct Simulation {
     contacts_before: Vec<u32>,
     /// Fixed particles (index, given velocity in m/s): put back after every kick.
     fixed: Vec<(u32, V3)>,
+    /// Id of the next particle made.
+    next_id: u64,
 }
 
 /// Fixed chunk for deterministic parallel sums: the same partial sums whatever the thread count.
@@ -204,6 +206,7 @@ impl Simulation {
             wall_now: Vec::with_capacity(nw),
             wall_built: Vec::with_capacity(nw),
             fixed,
+            next_id: n as u64,
         }
     }
 
@@ -314,6 +317,72 @@ impl Simulation {
                 ),
             )),
         }
+    }
+
+    /// Remove the particles with `remove[i]` (their contacts are simply dropped); the others keep their
+    /// order, ids and contact history.
+    pub fn remove_particles(&mut self, remove: &[bool]) {
+        let n = self.world.particles.len();
+        if !remove.iter().any(|&r| r) {
+            return;
+        }
+        let mut map = vec![u32::MAX; n];
+        let mut k = 0u32;
+        for i in 0..n {
+            if !remove[i] {
+                map[i] = k;
+                k += 1;
+            }
+        }
+        let keep: Vec<bool> = remove.iter().map(|&r| !r).collect();
+        self.world.particles.retain(&keep);
+        self.list.renumber(&map, 0);
+        self.slots.renumber(&map, 0);
+        self.old_slots = WallSlots::default();
+        let compact = |v: &mut Vec<u32>| {
+            let mut c = 0;
+            v.retain(|_| {
+                c += 1;
+                keep[c - 1]
+            });
+        };
+        compact(&mut self.contacts_before);
+        self.fixed.retain(|&(i, _)| map[i as usize] != u32::MAX);
+        for f in self.fixed.iter_mut() {
+            f.0 = map[f.0 as usize];
+        }
+        self.resize_rows();
+    }
+
+    /// Add free particles (radius m, material, position m, velocity m/s) after the others; they get the
+    /// next ids.
+    pub fn add_particles(&mut self, new: &[(f64, u32, V3, V3)]) {
+        if new.is_empty() {
+            return;
+        }
+        let n = self.world.particles.len();
+        let map: Vec<u32> = (0..n as u32).collect();
+        for &(r, m, x, v) in new {
+            let density = self.world.density[m as usize];
+            self.world.particles.push(self.next_id, r, m, density, x, v);
+            self.next_id += 1;
+        }
+        self.list.renumber(&map, new.len());
+        self.slots.renumber(&map, new.len());
+        self.old_slots = WallSlots::default();
+        self.contacts_before.resize(n + new.len(), 0);
+        self.resize_rows();
+    }
+
+    /// Per-particle work arrays at the current count; the next evaluation rebuilds the lists.
+    fn resize_rows(&mut self) {
+        let n = self.world.particles.len();
+        self.row_force.resize(n, V3::ZERO);
+        self.row_torque.resize(n, V3::ZERO);
+        self.row_count.resize(n, 0);
+        self.wall_touch.resize(n, 0);
+        self.wall_overlap.resize(n, 0.0);
+        self.moved_far = true;
     }
 
     /// Whether a finite wall has moved farther than half the skin since the last list build (then the
@@ -559,8 +628,8 @@ impl Simulation {
         };
         frame.step = self.step;
         frame.time = self.time();
-        frame.id.clear();
-        frame.id.extend(0..n as u64);
+        frame.id.clone_from(&p.id);
+        let _ = n;
         frame.radius.clone_from(&p.radius);
         copy(&mut frame.position, &p.position);
         copy(&mut frame.velocity, &p.velocity);

@@ -234,6 +234,9 @@ impl PairTable {
 /// Particle state, structure-of-arrays.
 #[derive(Debug, Clone, Default)]
 pub struct Particles {
+    /// Stable id: the particle's number in the order it was made (scene particles first, then each
+    /// insertion), kept when others are removed.
+    pub id: Vec<u64>,
     /// Radius, m.
     pub radius: Vec<f64>,
     /// Mass, kg.
@@ -274,6 +277,53 @@ impl Particles {
     pub fn is_empty(&self) -> bool {
         self.radius.is_empty()
     }
+
+    /// Keep particle i only where `keep[i]` (order kept).
+    pub fn retain(&mut self, keep: &[bool]) {
+        fn r<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut k = 0;
+            v.retain(|_| {
+                k += 1;
+                keep[k - 1]
+            });
+        }
+        r(&mut self.id, keep);
+        r(&mut self.radius, keep);
+        r(&mut self.mass, keep);
+        r(&mut self.inertia, keep);
+        r(&mut self.inv_mass, keep);
+        r(&mut self.inv_inertia, keep);
+        r(&mut self.material, keep);
+        r(&mut self.position, keep);
+        r(&mut self.velocity, keep);
+        r(&mut self.angular_velocity, keep);
+        r(&mut self.orientation, keep);
+        r(&mut self.rotation, keep);
+        r(&mut self.force, keep);
+        r(&mut self.torque, keep);
+        r(&mut self.n_contacts, keep);
+    }
+
+    /// Append a free particle: id, radius (m), material, density (kg/m³), position (m), velocity (m/s).
+    pub fn push(&mut self, id: u64, radius: f64, material: u32, density: f64, x: V3, v: V3) {
+        let m = sphere_mass(radius, density);
+        let inertia = sphere_inertia(m, radius);
+        self.id.push(id);
+        self.radius.push(radius);
+        self.mass.push(m);
+        self.inertia.push(inertia);
+        self.inv_mass.push(1.0 / m);
+        self.inv_inertia.push(1.0 / inertia);
+        self.material.push(material);
+        self.position.push(x);
+        self.velocity.push(v);
+        self.angular_velocity.push(V3::ZERO);
+        self.orientation.push(DQuat::IDENTITY);
+        self.rotation.push(V3::ZERO);
+        self.force.push(V3::ZERO);
+        self.torque.push(V3::ZERO);
+        self.n_contacts.push(0);
+    }
 }
 
 /// Everything the time step needs: particles, walls and contact parameters.
@@ -289,6 +339,8 @@ pub struct World {
     pub table: PairTable,
     /// Gravity, m/s² (a fixed particle does not feel it).
     pub gravity: V3,
+    /// Density of each material, kg/m³ (for particles made during the run).
+    pub density: Vec<f64>,
 }
 
 impl World {
@@ -298,6 +350,7 @@ impl World {
         let n = init.radius.len();
         let v3 = |a: &[[f64; 3]]| a.iter().map(|x| V3::from_array(*x)).collect::<Vec<V3>>();
         let mut p = Particles {
+            id: (0..n as u64).collect(),
             radius: init.radius.clone(),
             material: init.material.iter().map(|&m| m as u32).collect(),
             position: v3(&init.position),
@@ -321,6 +374,7 @@ impl World {
             wall_material: scene.walls.iter().map(|w| w.material as u32).collect(),
             table: PairTable::new(&scene.materials, &scene.pairs, &scene.law),
             gravity: V3::from_array(scene.gravity),
+            density: scene.materials.iter().map(|m| m.density).collect(),
         }
     }
 }
