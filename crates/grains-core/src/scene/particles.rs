@@ -1,9 +1,13 @@
 //! The `[[particle]]` and `[[lattice]]` tables: the particles a run starts with.
 
+use super::create::{sizes, SizeDist, Tbl};
 use super::locate::{Ctx, Seg};
 use super::{Material, SceneError, Wall};
 use crate::math::V3;
 use serde::Deserialize;
+
+/// Xor-ed into a lattice's seed for the stream its radii are drawn from.
+const SIZE_STREAM: u64 = 0x51_2E5_7AB1E;
 
 /// `grains help scene`: these tables' keys.
 pub(crate) const HELP: &str = r#"[[particle]]            one particle.
@@ -18,7 +22,10 @@ pub(crate) const HELP: &str = r#"[[particle]]            one particle.
 [[lattice]]             a simple-cubic lattice of equal spheres filling a box.
   min*, max*            m        corners of the box; particles lie wholly inside it.
   spacing*              m        centre-to-centre distance.
-  radius*               m        r (> 0).
+  radius*               m        r (> 0); or
+  size                  m        a size distribution (see size): each particle draws its radius;
+                                 spacing must be ≥ 2 × the largest radius, and the particles lie
+                                 wholly inside the box.
   material              –        material name (default: the first material).
   velocity              m/s      velocity of every particle, default [0, 0, 0].
   random_velocity       m/s      adds U(−a, a) to each velocity component, default 0.
@@ -48,7 +55,10 @@ pub(crate) struct LatticeSpec {
     min: [f64; 3],
     max: [f64; 3],
     spacing: f64,
-    radius: f64,
+    #[serde(default)]
+    radius: Option<f64>,
+    #[serde(default)]
+    size: Option<toml::Value>,
     #[serde(default)]
     material: Option<String>,
     #[serde(default)]
@@ -105,29 +115,39 @@ pub(crate) fn check(
     }
     for (i, l) in lattices.iter().enumerate() {
         let p = |k| [K("lattice"), I(i), K(k)];
-        let radius = ctx.positive(&p("radius"), l.radius, "radius")?;
+        let dist = lattice_size(ctx, i, l)?;
+        let radius = dist.max_radius();
         let spacing = ctx.positive(&p("spacing"), l.spacing, "spacing")?;
+        if !matches!(dist, SizeDist::Constant(_)) && spacing < 2.0 * radius {
+            return Err(ctx.err(
+                &p("spacing"),
+                format!(
+                    "spacing {spacing} is less than the largest diameter {} of the size distribution",
+                    2.0 * radius
+                ),
+            ));
+        }
         let lo = ctx.finite3(&p("min"), l.min, "min")?;
         let hi = ctx.finite3(&p("max"), l.max, "max")?;
         let mat = ctx.material_index(&p("material"), &l.material, materials)?;
         let v0 = ctx.finite3(&p("velocity"), l.velocity.unwrap_or([0.0; 3]), "velocity")?;
         let amp = ctx.non_negative(&p("random_velocity"), l.random_velocity.unwrap_or(0.0), "random_velocity")?;
-        let mut counts = [0usize; 3];
-        for k in 0..3 {
-            let span = hi[k] - lo[k] - 2.0 * radius;
-            if span < 0.0 {
+        let counts = match lattice_counts(lo, hi, radius, spacing) {
+            Some(c) => c,
+            None => {
                 return Err(ctx.err(
                     &p("max"),
-                    format!("the box is narrower than one particle along axis {k}: max − min must be ≥ 2 × radius"),
+                    "the box is narrower than one particle along some axis: max − min must be ≥ 2 × radius",
                 ));
             }
-            counts[k] = (span / spacing + 1e-9).floor() as usize + 1;
-        }
+        };
         let total = counts[0].saturating_mul(counts[1]).saturating_mul(counts[2]);
         if total > 50_000_000 {
             return Err(ctx.err(&p("spacing"), format!("the lattice would hold {total} particles; at most 50,000,000")));
         }
         let mut rng = crate::math::SplitMix64::new(l.seed.unwrap_or(1));
+        // Radii draw from their own stream, so a lattice's velocities do not depend on its size key.
+        let mut size_rng = crate::math::SplitMix64::new(l.seed.unwrap_or(1) ^ SIZE_STREAM);
         for iz in 0..counts[2] {
             for iy in 0..counts[1] {
                 for ix in 0..counts[0] {
@@ -143,7 +163,7 @@ pub(crate) fn check(
                             *vk += amp * (2.0 * rng.next_f64() - 1.0);
                         }
                     }
-                    parts.radius.push(radius);
+                    parts.radius.push(dist.sample(&mut size_rng));
                     parts.position.push(pos);
                     parts.velocity.push(v);
                     parts.angular_velocity.push([0.0; 3]);
@@ -154,9 +174,8 @@ pub(crate) fn check(
             }
         }
     }
-    if parts.radius.is_empty() {
-        return Err(ctx.whole("particle", "the scene has no particles: add [[particle]] or [[lattice]] tables"));
-    }
+    // An empty scene is refused after the [[fill]], [[read]] and [[pour]] tables are seen
+    // (create::check_created).
     // Initial overlaps with walls and between particles.
     for (i, (&r, x)) in parts.radius.iter().zip(&parts.position).enumerate() {
         for w in walls {
@@ -185,4 +204,59 @@ pub(crate) fn check(
         ));
     }
     Ok(parts)
+}
+
+/// Particles per axis of a lattice of spacing `spacing` whose spheres (radius ≤ `radius`) lie wholly in
+/// [lo, hi]; None when the box is narrower than one sphere.
+fn lattice_counts(lo: [f64; 3], hi: [f64; 3], radius: f64, spacing: f64) -> Option<[usize; 3]> {
+    let mut counts = [0usize; 3];
+    for k in 0..3 {
+        let span = hi[k] - lo[k] - 2.0 * radius;
+        if span < 0.0 {
+            return None;
+        }
+        counts[k] = (span / spacing + 1e-9).floor() as usize + 1;
+    }
+    Some(counts)
+}
+
+/// The radii of lattice `i`: its `radius` or its `size`.
+fn lattice_size(ctx: &Ctx, i: usize, l: &LatticeSpec) -> Result<SizeDist, SceneError> {
+    use Seg::{Index as I, Key as K};
+    match (l.radius, &l.size) {
+        (Some(r), None) => Ok(SizeDist::Constant(ctx.positive(&[K("lattice"), I(i), K("radius")], r, "radius")?)),
+        (None, Some(v)) => {
+            let mut t = toml::Table::new();
+            t.insert("size".into(), v.clone());
+            let tbl = Tbl::new(ctx, &t, vec![K("lattice"), I(i)]);
+            Ok(sizes::parse_size(&tbl, "size")?.expect("present"))
+        }
+        (Some(_), Some(_)) => Err(ctx.err(&[K("lattice"), I(i), K("size")], "give radius or size, not both")),
+        (None, None) => Err(ctx.err(&[K("lattice"), I(i)], "[[lattice]] needs `radius` or `size`")),
+    }
+}
+
+/// The size report of the `[[lattice]]` tables that use `size` (their radii are the ones in `parts`
+/// after the `[[particle]]` ones, in table order).
+pub(crate) fn lattice_size_report(ctx: &Ctx, parts: &ParticleInit) -> Result<String, SceneError> {
+    #[derive(Deserialize)]
+    struct Only {
+        #[serde(default)]
+        particle: Vec<toml::Value>,
+        #[serde(default)]
+        lattice: Vec<LatticeSpec>,
+    }
+    let Ok(only) = toml::from_str::<Only>(ctx.text) else { return Ok(String::new()) };
+    let mut start = only.particle.len();
+    let mut out = String::new();
+    for (i, l) in only.lattice.iter().enumerate() {
+        let dist = lattice_size(ctx, i, l)?;
+        let n = lattice_counts(l.min, l.max, dist.max_radius(), l.spacing).map(|c| c[0] * c[1] * c[2]).unwrap_or(0);
+        let end = (start + n).min(parts.radius.len());
+        if l.size.is_some() {
+            out.push_str(&sizes::report(&format!("lattice[{i}]"), &dist, &parts.radius[start..end]));
+        }
+        start = end;
+    }
+    Ok(out)
 }
