@@ -7,7 +7,7 @@ use crate::math::V3;
 use serde::Deserialize;
 
 /// Xor-ed into a lattice's seed for the stream its radii are drawn from.
-const SIZE_STREAM: u64 = 0x51_2E5_7AB1E;
+const SIZE_STREAM: u64 = 0x0051_2E57_AB1E;
 
 /// `grains help scene`: these tables' keys.
 pub(crate) const HELP: &str = r#"[[particle]]            one particle.

@@ -54,7 +54,7 @@ pub(crate) fn fill(
             (0..n).map(|_| dist.sample(&mut rng)).collect()
         }
         (None, Some(phi)) => {
-            if !(phi > 0.0) {
+            if phi.is_nan() || phi <= 0.0 {
                 return Err(t.err("solid_fraction", format!("solid_fraction must be > 0, got {phi}")));
             }
             if phi > MAX_FILL_FRACTION {
@@ -271,5 +271,26 @@ sliding_friction = 0.3
         };
         assert_eq!(mk(4), mk(4));
         assert_ne!(mk(4).position, mk(5).position);
+    }
+
+    #[test]
+    fn lattice_with_size_distribution() {
+        let text = format!(
+            "{HEAD}\n[[lattice]]\nmin = [0, 0, 0]\nmax = [0.01, 0.01, 0.01]\nspacing = 2.5e-3\n\
+             size = {{ distribution = \"discrete\", radii = [8e-4, 1.2e-3], number_fractions = [0.5, 0.5] }}\n"
+        );
+        let s = Scene::parse(&text, "test.toml").unwrap();
+        // Counts from the largest radius: floor((0.01 − 2.4e-3) / 2.5e-3) + 1 = 4 per axis.
+        assert_eq!(s.n_particles(), 64);
+        assert!(s.particles.radius.iter().all(|r| *r == 8e-4 || *r == 1.2e-3));
+        assert!(min_gap(&s) >= 1.0 - 1e-12);
+        assert!(s.size_report.contains("lattice[0]: asked discrete"), "{}", s.size_report);
+        // Spacing below the largest diameter is refused.
+        let bad = text.replace("spacing = 2.5e-3", "spacing = 2e-3");
+        let e = Scene::parse(&bad, "test.toml").unwrap_err();
+        assert_eq!(e.key, "lattice[0].spacing");
+        // radius and size together are refused.
+        let both = text.replace("spacing = 2.5e-3", "spacing = 2.5e-3\nradius = 1e-3");
+        assert!(Scene::parse(&both, "test.toml").unwrap_err().message.contains("not both"));
     }
 }

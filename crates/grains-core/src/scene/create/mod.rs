@@ -246,4 +246,20 @@ mod tests {
         assert_eq!(e.key, "read[0].file");
         assert!(e.message.contains("overlaps particle 0"), "{e}");
     }
+
+    #[test]
+    fn stl_fill_region_errors_at_its_file() {
+        // The STL reader and Mesh inside tests are another branch's: whatever they give, a missing file is
+        // an error at fill[0].region.file (STL fills themselves are untested here).
+        let e = Scene::parse(
+            &format!(
+                "{HEAD}\n[[fill]]\ncount = 3\nsize = 1e-3\n\
+                 region = {{ shape = \"stl\", file = \"no-such-file.stl\", scale = 1e-3 }}\n"
+            ),
+            "test.toml",
+        )
+        .unwrap_err();
+        assert_eq!(e.key, "fill[0].region.file");
+        assert!(e.message.contains("no-such-file.stl"), "{e}");
+    }
 }

@@ -79,7 +79,7 @@ impl Pour {
         PourState {
             pour: self.clone(),
             rng: SplitMix64::new(self.seed),
-            radius_rng: SplitMix64::new(self.seed ^ 0x5EED_0F_5A7E5),
+            radius_rng: SplitMix64::new(self.seed ^ 0x05EE_D0F5_A7E5),
             pending: VecDeque::new(),
             inserted: 0,
             inserted_mass: 0.0,
@@ -142,7 +142,7 @@ impl PourState {
     /// `start`. Calling it does not insert anything: pass the result to [`PourState::place`].
     pub fn due(&mut self, time: f64) -> usize {
         let dt = time - self.pour.start;
-        if !(dt >= 0.0) {
+        if dt.is_nan() || dt < 0.0 {
             return 0;
         }
         let mut k = match self.pour.rate {
@@ -438,5 +438,35 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.message.contains("unknown region shape `stl`; allowed: \"box\" or \"cylinder\""), "{e}");
+    }
+
+    #[test]
+    fn pour_place_among_100k_particles_is_linear() {
+        // 100k existing particles on a lattice below the region, 1000 above in it: placing 200 must only
+        // look at those near the region. Timed loosely (debug build): an O(N²) pass would take minutes.
+        let s = scene(
+            "rate = 1e6\ncount = 1000000\nsize = 5e-4\n\
+             region = { shape = \"box\", min = [0, 0, 0.1], max = [0.05, 0.05, 0.11] }",
+        );
+        let mut pos = Vec::new();
+        let mut rad = Vec::new();
+        for i in 0..100_000 {
+            let (a, b, c) = (i % 50, (i / 50) % 50, i / 2500);
+            pos.push(V3::new(a as f64 * 1e-3, b as f64 * 1e-3, c as f64 * 1e-3 + 0.0004));
+            rad.push(4e-4);
+        }
+        let mut st = s.pours[0].start_state();
+        let t0 = std::time::Instant::now();
+        for _ in 0..5 {
+            let new = st.place(200, 0.0, &pos, &rad, &[]).unwrap();
+            for (x, r) in new {
+                // Clear of the lattice's top layer (z ≤ 0.0394 + 4e-4) and inside the region.
+                assert!(x.z - r >= 0.1 - 1e-15 && x.z + r <= 0.11 + 1e-15);
+                pos.push(x);
+                rad.push(r);
+            }
+        }
+        assert_eq!(st.inserted, 1000);
+        assert!(t0.elapsed().as_secs_f64() < 30.0, "{:?}", t0.elapsed());
     }
 }

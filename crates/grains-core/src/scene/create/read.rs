@@ -493,4 +493,48 @@ mod tests {
         let e = Scene::parse_in(&text, "test.toml", &dir).unwrap_err();
         assert!(e.message.contains("t.data:9:"), "{e}");
     }
+
+    #[test]
+    fn vtp_frame_reads_back() {
+        let dir = tmp("vtp");
+        let f = crate::frame::Frame {
+            step: 40,
+            time: 4e-5,
+            id: vec![0, 1],
+            radius: vec![1e-3, 1.5e-3],
+            position: vec![[0.0, 0.0, 0.01], [0.004, 0.001, 0.01]],
+            velocity: vec![[0.1, -0.2, 0.3], [0.0, 0.0, -1.0]],
+            angular_velocity: vec![[1.0, 2.0, 3.0], [0.0; 3]],
+            orientation: vec![[1.0, 0.0, 0.0, 0.0]; 2],
+            force: vec![[0.0; 3]; 2],
+            n_contacts: vec![0, 0],
+            material: vec![1, 0],
+        };
+        crate::output::vtp::write_particles_vtp(&dir.join("particles_0040.vtp"), &f, true).unwrap();
+        let text = format!(
+            "{HEAD}\n[[material]]\nname = \"steel\"\ndensity = 7800.0\nnormal_stiffness = 1e5\nrestitution = 0.5\n\
+             sliding_friction = 0.3\n[[read]]\nfile = \"particles_0040.vtp\"\n"
+        );
+        let s = Scene::parse_in(&text, "test.toml", &dir).unwrap();
+        let p = &s.particles;
+        // The writer stores f64 (or f32: then to 1e-7 relative); compare to 1e-7 relative.
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-7 * b.abs().max(1e-12);
+        for k in 0..2 {
+            assert!(close(p.radius[k], f.radius[k]));
+            for j in 0..3 {
+                assert!(close(p.position[k][j], f.position[k][j]));
+                assert!(close(p.velocity[k][j], f.velocity[k][j]));
+                assert!(close(p.angular_velocity[k][j], f.angular_velocity[k][j]));
+            }
+        }
+        assert_eq!(p.material, vec![1, 0]);
+        assert!(s.size_report.contains("frame at step 40"), "{}", s.size_report);
+        // `material` overrides the frame's indices.
+        let text = format!("{HEAD}\n[[read]]\nfile = \"particles_0040.vtp\"\nmaterial = \"glass\"\n");
+        assert_eq!(Scene::parse_in(&text, "test.toml", &dir).unwrap().particles.material, vec![0, 0]);
+        // Without it, index 1 needs a second material.
+        let text = format!("{HEAD}\n[[read]]\nfile = \"particles_0040.vtp\"\n");
+        let e = Scene::parse_in(&text, "test.toml", &dir).unwrap_err();
+        assert!(e.message.contains("material index 1"), "{e}");
+    }
 }

@@ -73,7 +73,7 @@ impl Region {
                 t.allow(&["shape", "center", "axis", "radius", "length"], "a cylinder region")?;
                 let center = t.req_vec3("center", "a cylinder region")?;
                 let axis = V3::from_array(t.req_vec3("axis", "a cylinder region")?);
-                if !(axis.length() > 0.0) {
+                if axis.length_squared() <= 0.0 {
                     return Err(t.err("axis", "axis must not be the zero vector"));
                 }
                 Ok(Region::Cylinder {

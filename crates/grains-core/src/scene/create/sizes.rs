@@ -57,8 +57,9 @@ pub enum SizeDist {
 // ---------------------------------------------------------------------------------------------
 // Bit-exact elementary functions (only IEEE-exact operations).
 
-const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
-const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+/// ln 2 split as in fdlibm: the high part has 32 trailing zero bits, so k · LN2_HI is exact.
+const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
+const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
 
 /// ln x for x > 0, to a few ulp, computed with +, −, ×, ÷ only (the same bits on every platform).
 pub fn det_ln(x: f64) -> f64 {
