@@ -188,8 +188,9 @@ impl PourState {
     /// it, clear of the existing particles (`positions`, `radii`: every particle of the run, walls'
     /// fixed ones included), of each other and of `walls`. Returns their (centre, radius); the caller
     /// gives them the pour's `velocity` and `material`. Only the particles whose centre is in the
-    /// region's bounding box grown by the largest radius are looked at (two linear scans), so a call
-    /// is O(N + k).
+    /// region's bounding box grown by the largest new plus the largest existing radius go into the
+    /// overlap grid (two linear scans: the largest radius, then the filter), so a call is O(N + k).
+    /// `time` (s) is only for the error message.
     ///
     /// Errors (the run should stop with the message) when one particle finds no room in
     /// [`PLACE_TRIES`] tries: then nothing is inserted by this call and the counts do not change.
