@@ -74,10 +74,21 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
         writer.observe(&sim)?;
         while sim.step < scene.steps {
             // Run straight to the next step anything is written or reported at.
-            let next = writer.next_observation(sim.step).min(next_multiple(sim.step, every)).min(scene.steps);
+            let next = writer
+                .next_observation(sim.step)
+                .min(next_multiple(sim.step, every))
+                .min(sim.next_event(sim.step))
+                .min(scene.steps);
             if let Err(e) = sim.advance(next - sim.step) {
                 failure = Some(e);
                 break;
+            }
+            if next == scene.steps || sim.next_event(next - 1) == next {
+                if let Err(e) = sim.handle_events() {
+                    failure = Some(e);
+                    writer.observe(&sim)?;
+                    break;
+                }
             }
             writer.observe(&sim)?;
             if sim.step % every == 0 {
@@ -113,6 +124,23 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
         summary.neighbour_builds,
         rayon::current_num_threads(),
     );
+    let mut log = log;
+    if !scene.size_report.is_empty() {
+        log.push_str("sizes (radii asked and inserted):\n");
+        log.push_str(&scene.size_report);
+        if !scene.size_report.ends_with('\n') {
+            log.push('\n');
+        }
+    }
+    for p in &sim.pours {
+        log.push_str(&p.size_report());
+        if !log.ends_with('\n') {
+            log.push('\n');
+        }
+    }
+    for (o, (n, m)) in scene.outlets.iter().zip(&sim.removed) {
+        log.push_str(&format!("outlet {}: removed {n} particles, {m:e} kg\n", o.name));
+    }
     writer.finish(&log)?;
     match failure {
         None => Ok(summary),

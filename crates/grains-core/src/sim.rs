@@ -165,7 +165,16 @@ pub struct Simulation {
     fixed: Vec<(u32, V3)>,
     /// Id of the next particle made.
     next_id: u64,
+    /// The scene's pours, with what each has inserted.
+    pub pours: Vec<crate::scene::create::PourState>,
+    /// The scene's outlets.
+    outlets: Vec<crate::scene::create::Outlet>,
+    /// Per outlet: particles removed and their mass (kg).
+    pub removed: Vec<(u64, f64)>,
 }
+
+/// Steps between a pour's insertions (each inserts what is due since the last).
+pub const POUR_EVERY: u64 = 50;
 
 /// Fixed chunk for deterministic parallel sums: the same partial sums whatever the thread count.
 const SUM_CHUNK: usize = 4096;
@@ -207,6 +216,9 @@ impl Simulation {
             wall_built: Vec::with_capacity(nw),
             fixed,
             next_id: n as u64,
+            pours: scene.pours.iter().map(|p| p.start_state()).collect(),
+            outlets: scene.outlets.clone(),
+            removed: vec![(0, 0.0); scene.outlets.len()],
         }
     }
 
@@ -317,6 +329,69 @@ impl Simulation {
                 ),
             )),
         }
+    }
+
+    /// The next step after `step` at which a pour inserts or an outlet removes (u64::MAX: none).
+    pub fn next_event(&self, step: u64) -> u64 {
+        let mut next = u64::MAX;
+        if !self.pours.is_empty() {
+            next = crate::run::next_multiple(step, POUR_EVERY);
+        }
+        for o in &self.outlets {
+            next = next.min(crate::run::next_multiple(step, o.every));
+        }
+        next
+    }
+
+    /// Insert what the pours owe by now and remove what the outlets hold (call at [`Simulation::next_event`]
+    /// steps and at the last step). A pour whose region is too full stops the run.
+    pub fn handle_events(&mut self) -> Result<(), PhysicsError> {
+        let t = self.time();
+        let step = self.step;
+        if self.outlets.iter().any(|o| step % o.every == 0) {
+            let p = &self.world.particles;
+            let mut remove = vec![false; p.len()];
+            let mut any = false;
+            for (k, o) in self.outlets.iter().enumerate() {
+                if step % o.every != 0 {
+                    continue;
+                }
+                for i in 0..p.len() {
+                    if !remove[i] && p.inv_mass[i] > 0.0 && o.region.holds(p.position[i], 0.0) {
+                        remove[i] = true;
+                        any = true;
+                        self.removed[k].0 += 1;
+                        self.removed[k].1 += p.mass[i];
+                    }
+                }
+            }
+            if any {
+                self.remove_particles(&remove);
+            }
+        }
+        if !self.pours.is_empty() {
+            let mut new = Vec::new();
+            for k in 0..self.pours.len() {
+                let due = self.pours[k].due(t);
+                if due == 0 {
+                    continue;
+                }
+                let p = &self.world.particles;
+                let placed = self.pours[k]
+                    .place(due, t, &p.position, &p.radius, &self.world.walls)
+                    .map_err(|cause| self.fail(p.len(), cause))?;
+                let pour = self.pours[k].pour();
+                let (v, m) = (V3::from_array(pour.velocity), pour.material as u32);
+                new.extend(placed.into_iter().map(|(x, r)| (r, m, x, v)));
+            }
+            self.add_particles(&new);
+        }
+        Ok(())
+    }
+
+    /// Particles inserted by all pours so far.
+    pub fn inserted(&self) -> u64 {
+        self.pours.iter().map(|p| p.inserted).sum()
     }
 
     /// Remove the particles with `remove[i]` (their contacts are simply dropped); the others keep their

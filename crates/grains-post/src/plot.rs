@@ -43,9 +43,9 @@ pub struct PlotArgs {
 /// Runs with at most this many particles get the tutorial's velocity figure by default.
 pub const SMALL_RUN: u64 = 10;
 
-/// The exact header of `stats.csv`, as the engine writes it.
+/// The columns of `stats.csv` the plots read (the first 13 the engine writes; pours and outlets add more).
 pub static STATS_HEADER: std::sync::LazyLock<Vec<&'static str>> =
-    std::sync::LazyLock::new(|| grains_core::output::run_dir::STATS_HEADER.trim_end().split(',').collect());
+    std::sync::LazyLock::new(|| grains_core::output::run_dir::STATS_HEADER.trim_end().split(',').take(13).collect());
 
 /// One row of `stats.csv`: the engine's [`Stats`] at one step.
 #[derive(Debug, Clone, PartialEq)]

@@ -10,8 +10,9 @@ use crate::sim::Simulation;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Header of `stats.csv` (units: s, J, J, J, m/s, m/s, rad/s, rad/s, count, count, m).
-pub const STATS_HEADER: &str = "step,time,n_particles,kinetic_translational,kinetic_rotational,potential_gravity,mean_speed,max_speed,mean_angular_speed,max_angular_speed,contacts,wall_contacts,max_overlap\n";
+/// Header of `stats.csv` (units: s, J, J, J, m/s, m/s, rad/s, rad/s, count, count, m, count, count, kg):
+/// the last three are the particles poured so far, and those removed by outlets and their mass.
+pub const STATS_HEADER: &str = "step,time,n_particles,kinetic_translational,kinetic_rotational,potential_gravity,mean_speed,max_speed,mean_angular_speed,max_angular_speed,contacts,wall_contacts,max_overlap,inserted,removed,removed_mass\n";
 
 /// Frame files are written by a background thread, so file-system latency overlaps the time steps.
 /// Buffers travel back for reuse; the first write error is reported by the next frame or by `finish`.
@@ -224,6 +225,9 @@ impl RunWriter {
                 }
                 let _ = write!(t, ",{},{},", st.contacts, st.wall_contacts);
                 pyfloat::push(t, st.max_overlap);
+                let (removed, removed_mass) = sim.removed.iter().fold((0u64, 0.0), |a, r| (a.0 + r.0, a.1 + r.1));
+                let _ = write!(t, ",{},{removed},", sim.inserted());
+                pyfloat::push(t, removed_mass);
                 t.push(b'\n');
                 if self.stats_text.len() > (1 << 16) {
                     f.write_all(&self.stats_text).map_err(io("cannot write stats.csv".into()))?;

@@ -32,7 +32,7 @@ pub fn scene_help() -> &'static str {
     static HELP: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     HELP.get_or_init(|| {
         let mut s = String::from("grains scene files (TOML). SI units throughout. Keys marked * are required.\n\n");
-        for part in [simulation::HELP, materials::HELP, walls::HELP, particles::HELP, output::HELP] {
+        for part in [simulation::HELP, materials::HELP, walls::HELP, particles::HELP, create::HELP, output::HELP] {
             s.push_str(part);
             s.push('\n');
         }
@@ -99,6 +99,8 @@ struct SceneFile {
     reads: Vec<create::ReadSpec>,
     #[serde(default, rename = "pour")]
     pours: Vec<create::PourSpec>,
+    #[serde(default, rename = "outlet")]
+    outlets: Vec<create::OutletSpec>,
     #[serde(default)]
     output: output::OutputSpec,
     #[serde(default)]
@@ -136,6 +138,8 @@ pub struct Scene {
     pub particles: ParticleInit,
     /// Insertion regions that add particles during the run.
     pub pours: Vec<create::Pour>,
+    /// Regions that remove the particles entering them.
+    pub outlets: Vec<create::Outlet>,
     /// The size distributions asked for and inserted, for the run log (empty when all sizes are given).
     pub size_report: String,
     /// Output settings.
@@ -239,6 +243,7 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
     let mut particles = particles::check(ctx, &f.particles, &f.lattices, &materials, &walls, sim.max_initial_overlap)?;
     let size_report = create::check_created(ctx, &f.fills, &f.reads, &materials, &walls, &sim, &mut particles)?;
     let pours = create::check_pours(ctx, &f.pours, &materials)?;
+    let outlets = create::check_outlets(ctx, &f.outlets)?;
     check_jkr_reach(ctx, &sim, &materials, &pairs, &particles)?;
     let output = output::check_output(ctx, &f.output, particles.radius.len())?;
     let camera = output::check_camera(ctx, &f.camera)?;
@@ -257,6 +262,7 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
         walls,
         particles,
         pours,
+        outlets,
         size_report,
         output,
         camera,

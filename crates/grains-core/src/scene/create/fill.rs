@@ -113,7 +113,7 @@ pub(crate) fn fill(
         loop {
             let ok = region
                 .sample_centre(r, &mut rng, &mut scratch)
-                .filter(|x| walls.iter().all(|w| wall_gap(w, x.to_array()) >= r) && obstacles.clear(*x, r));
+                .filter(|x| walls.iter().all(|w| wall_gap(w, x.to_array(), r) >= r) && obstacles.clear(*x, r));
             if let Some(x) = ok {
                 obstacles.insert(x, r);
                 parts.radius.push(r);

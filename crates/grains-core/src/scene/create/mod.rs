@@ -7,11 +7,13 @@
 
 pub mod fill;
 mod keys;
+pub mod outlet;
 pub mod pour;
 mod read;
 pub mod region;
 pub mod sizes;
 
+pub use outlet::Outlet;
 pub use pour::{Pour, PourRate, PourState, PourStop};
 pub use region::{wall_gap, Region};
 pub use sizes::{SizeDist, SizeStats};
@@ -25,8 +27,6 @@ use crate::math::V3;
 use serde::Deserialize;
 
 /// `grains help scene`: the creation tables' keys and the `size` key.
-// Joined into `scene_help` by scene/mod.rs (not this branch's file): unused until then.
-#[allow(dead_code)]
 pub(crate) const HELP: &str = r#"size                    a size distribution of radii (m), in [[lattice]] (instead of radius),
                         [[fill]] and [[pour]]. A plain number is one radius: size = 1e-3. Or a table:
   distribution*         –        "constant", "uniform", "normal", "lognormal" or "discrete".
@@ -111,6 +111,11 @@ pub(crate) struct ReadSpec(toml::Table);
 #[serde(transparent)]
 pub(crate) struct PourSpec(toml::Table);
 
+/// An `[[outlet]]` table as written.
+#[derive(Debug, Deserialize)]
+#[serde(transparent)]
+pub(crate) struct OutletSpec(toml::Table);
+
 /// Add the particles of `[[fill]]` and `[[read]]` tables to `particles`; returns the size report.
 pub(crate) fn check_created(
     ctx: &Ctx,
@@ -137,7 +142,7 @@ pub(crate) fn check_created(
         for k in first_read..particles.radius.len() {
             let (x, r) = (particles.position[k], particles.radius[k]);
             for w in walls {
-                let gap = wall_gap(w, x);
+                let gap = wall_gap(w, x, r);
                 if r - gap > f * r {
                     return Err(ctx.err(
                         &[K("read"), I(table_of(k)), K("file")],
@@ -182,6 +187,16 @@ pub(crate) fn check_created(
 }
 
 /// Check the `[[pour]]` tables.
+/// Check the `[[outlet]]` tables.
+pub(crate) fn check_outlets(ctx: &Ctx, outlets: &[OutletSpec]) -> Result<Vec<Outlet>, SceneError> {
+    use Seg::{Index as I, Key as K};
+    outlets
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| outlet::check(&Tbl::new(ctx, &spec.0, vec![K("outlet"), I(i)]), i))
+        .collect()
+}
+
 pub(crate) fn check_pours(ctx: &Ctx, pours: &[PourSpec], materials: &[Material]) -> Result<Vec<Pour>, SceneError> {
     use Seg::{Index as I, Key as K};
     pours

@@ -222,7 +222,7 @@ impl PourState {
             let mut placed = None;
             for _ in 0..PLACE_TRIES {
                 if let Some(x) = self.pour.region.sample_centre(r, &mut self.rng, &mut self.scratch) {
-                    if walls.iter().all(|w| wall_gap(w, x.to_array()) >= r) && obstacles.clear(x, r) {
+                    if walls.iter().all(|w| wall_gap(w, x.to_array(), r) >= r) && obstacles.clear(x, r) {
                         placed = Some(x);
                         break;
                     }

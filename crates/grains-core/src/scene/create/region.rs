@@ -42,9 +42,9 @@ pub enum Region {
 }
 
 /// Distance from `x` to the plane of wall `w`, positive on the particles' side, m. A particle of radius
-/// r at x is clear of the wall when `wall_gap(w, x) >= r`. (Planes only: finite walls will replace this.)
-pub fn wall_gap(w: &Wall, x: [f64; 3]) -> f64 {
-    (0..3).map(|k| (x[k] - w.point[k]) * w.normal[k]).sum()
+/// r at x is clear of the wall when `wall_gap(w, x, r) >= r` (m; ∞ when farther than r).
+pub fn wall_gap(w: &Wall, x: [f64; 3], r: f64) -> f64 {
+    w.gap_at_start(x, r).unwrap_or(f64::INFINITY)
 }
 
 /// Two unit vectors perpendicular to the unit `axis` and to each other.
