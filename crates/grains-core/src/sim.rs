@@ -37,22 +37,26 @@ impl TimeStepLimits {
         let mut m_min = f64::INFINITY;
         let mut r_min = f64::INFINITY;
         let mut rayleigh = f64::INFINITY;
-        for i in 0..p.radius.len() {
-            let mat = &scene.materials[p.material[i]];
-            m_min = m_min.min(crate::world::sphere_mass(p.radius[i], mat.density));
-            r_min = r_min.min(p.radius[i]);
+        // The particles at the start, and the smallest each pour will insert.
+        let poured = scene.pours.iter().map(|q| (q.size.min_radius(), q.material));
+        let mut count = p.radius.len();
+        for (r, m) in p.radius.iter().cloned().zip(p.material.iter().cloned()).chain(poured) {
+            let mat = &scene.materials[m];
+            m_min = m_min.min(crate::world::sphere_mass(r, mat.density));
+            r_min = r_min.min(r);
             if let (Some(e), Some(nu)) = (mat.youngs_modulus, mat.poisson_ratio) {
                 let g = e / (2.0 * (1.0 + nu));
-                rayleigh = rayleigh.min(PI * p.radius[i] * (mat.density / g).sqrt() / (0.1631 * nu + 0.8766));
+                rayleigh = rayleigh.min(PI * r * (mat.density / g).sqrt() / (0.1631 * nu + 0.8766));
             }
         }
+        count += scene.pours.len() * 2;
         // Two equal particles have m_eff = m/2; a particle on a wall has m_eff = m.
-        let m_eff = if p.radius.len() > 1 { 0.5 * m_min } else { m_min };
+        let m_eff = if count > 1 { 0.5 * m_min } else { m_min };
         // Only pairs that can touch: a particle's material with a particle's or a wall's (a rigid wall
         // material with itself has E* = ∞ but never meets itself).
         let n_mat = scene.materials.len();
         let mut used = vec![(false, false); n_mat];
-        for &m in &p.material {
+        for m in p.material.iter().cloned().chain(scene.pours.iter().map(|q| q.material)) {
             used[m].0 = true;
         }
         for w in &scene.walls {
@@ -74,7 +78,7 @@ impl TimeStepLimits {
                 all.iter().map(|q| q.normal_stiffness.max(q.tangential_stiffness)).fold(0.0, f64::max)
             }
             NormalModel::Hertz => {
-                let r_star = if p.radius.len() > 1 { 0.5 * r_min } else { r_min };
+                let r_star = if count > 1 { 0.5 * r_min } else { r_min };
                 let e_max = all.iter().map(|q| q.e_star.max(q.g_star * 4.0)).fold(0.0, f64::max);
                 2.0 * e_max * (r_star * 0.05 * r_min).sqrt()
             }
@@ -356,9 +360,9 @@ impl Simulation {
                 if step % o.every != 0 {
                     continue;
                 }
-                for i in 0..p.len() {
-                    if !remove[i] && p.inv_mass[i] > 0.0 && o.region.holds(p.position[i], 0.0) {
-                        remove[i] = true;
+                for (i, gone) in remove.iter_mut().enumerate() {
+                    if !*gone && p.inv_mass[i] > 0.0 && o.region.holds(p.position[i], 0.0) {
+                        *gone = true;
                         any = true;
                         self.removed[k].0 += 1;
                         self.removed[k].1 += p.mass[i];
@@ -1157,9 +1161,9 @@ fn wall_entry(
             let overlap = r - sc.distance;
             // Match the contact to the slot whose last normal is closest (within 60°), else a free one.
             let mut best: Option<(usize, f64)> = None;
-            for q in 0..n_slots {
+            for (q, &u) in used.iter().enumerate().take(n_slots) {
                 let nq = slots.normal[range.start + q];
-                if !used[q] && nq != V3::ZERO {
+                if !u && nq != V3::ZERO {
                     let d = nq.dot(sc.normal);
                     if d > 0.5 && best.is_none_or(|(_, b)| d > b) {
                         best = Some((q, d));
@@ -1182,8 +1186,8 @@ fn wall_entry(
                 wall_contact(c, law, i, w, k, sc.normal, overlap, slots, acc);
             }
         }
-        for q in 0..n_slots {
-            if !used[q] && slots.normal[range.start + q] != V3::ZERO {
+        for (q, &u) in used.iter().enumerate().take(n_slots) {
+            if !u && slots.normal[range.start + q] != V3::ZERO {
                 free_slot(slots, range.start + q);
             }
         }

@@ -4,7 +4,7 @@
 //! (impulse balance of a sphere on a belt), and a settled bed weighs on its floor.
 
 mod common;
-use common::{run, scene};
+use common::run;
 use grains_core::math::V3;
 use grains_core::world::sphere_mass;
 use grains_core::Simulation;
