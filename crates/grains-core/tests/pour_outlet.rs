@@ -145,3 +145,23 @@ fn a_fill_of_a_closed_stl_box_lies_inside_it_and_reaches_its_count() {
     }
     let _ = Simulation::new(&scene);
 }
+
+#[test]
+fn walls_csv_carries_the_weight_of_a_resting_sphere_and_walls_pvd_lists_every_frame() {
+    // Expectation: statics, the floor carries m g downwards (0.1 %); walls.pvd has one entry per frame.
+    let dir = tempdir("wallscsv");
+    let text = format!(
+        "{HEAD}[[wall]]\nname = \"floor\"\nshape = \"disc\"\ncenter = [0, 0, 0]\nradius = 0.05\n\
+         [[particle]]\nradius = 0.002\nposition = [0.01, 0.00199, 0]\n[output]\noutput_frequency = 1000\nstats_every = 100\n"
+    );
+    run_in(&dir, &text);
+    let csv = std::fs::read_to_string(dir.join("run/walls.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next().unwrap(), "step,time,floor_fx,floor_fy,floor_fz,floor_tx,floor_ty,floor_tz");
+    let last: Vec<f64> = lines.last().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let w = sphere_mass(0.002, 2500.0) * 9.81;
+    assert_eq!(last[0], 10000.0);
+    assert!((last[3] + w).abs() < 1e-3 * w, "floor_fy = {} N, weight {w} N", last[3]);
+    let pvd = std::fs::read_to_string(dir.join("run/walls.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 11, "{pvd}");
+}
