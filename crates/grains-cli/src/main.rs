@@ -32,6 +32,8 @@ enum Command {
     Plot(grains_post::plot::PlotArgs),
     /// Ray-trace the run's frames to PNG and a video.
     Render(grains_post::render::RenderArgs),
+    /// Print the angle of repose of a run folder's last frame (a heap on a floor, gravity along −z).
+    Repose(grains_post::repose::ReposeArgs),
     /// Export a run for other programs.
     #[command(subcommand)]
     Export(ExportCommand),
@@ -186,6 +188,7 @@ fn main() -> ExitCode {
         Command::Paraview(a) => grains_post::paraview::run(a),
         Command::Plot(a) => grains_post::plot::run(a),
         Command::Render(a) => grains_post::render::run(a),
+        Command::Repose(a) => grains_post::repose::run(a),
         Command::Export(ExportCommand::Blender(a)) => grains_post::gltf::run(a),
     };
     match result {

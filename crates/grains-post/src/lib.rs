@@ -7,6 +7,7 @@ pub mod gltf;
 pub mod paraview;
 pub mod plot;
 pub mod render;
+pub mod repose;
 
 pub use error::PostError;
 pub use frames::RunDir;
