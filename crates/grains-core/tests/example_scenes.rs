@@ -93,7 +93,11 @@ fn the_hopper_holds_until_the_plug_goes_then_drains_and_conserves_particles() {
     // 300 beads (less than a layer), plug removed at 0.1 s, run to 0.3 s.
     let scene = reduced(
         "hopper",
-        &[("count = 2500 ", "count = 300 "), ("remove_at = 0.4 ", "remove_at = 0.1 "), ("steps = 30000 ", "steps = 7500 ")],
+        &[
+            ("count = 2500 ", "count = 300 "),
+            ("remove_at = 0.4 ", "remove_at = 0.1 "),
+            ("steps = 30000 ", "steps = 7500 "),
+        ],
     );
     let mut sim = Simulation::new(&scene);
     assert_eq!(sim.world.particles.len(), 300);
@@ -115,7 +119,10 @@ fn the_drums_torque_opposes_its_rotation() {
     // 300 beads, rotation (ω = +1 rad/s about +y) from 0.15 s, run to 0.5 s. The bed is carried up the
     // rising side, so its weight acts against the rotation: the torque on the drum about its axis has
     // y < 0, and |T_y| ≤ M g R (the whole weight at the rim).
-    let scene = reduced("drum", &[("count = 1200 ", "count = 300 "), ("start = 0.3 ", "start = 0.15 "), ("steps = 50000 ", "steps = 12500 ")]);
+    let scene = reduced(
+        "drum",
+        &[("count = 1200 ", "count = 300 "), ("start = 0.3 ", "start = 0.15 "), ("steps = 50000 ", "steps = 12500 ")],
+    );
     let mut sim = Simulation::new(&scene);
     let (mut sum, mut n) = (0.0, 0);
     run(&mut sim, scene.steps, |s| {
@@ -136,7 +143,12 @@ fn the_tapped_bed_is_denser_than_the_fill() {
     // and below random close packing (0.64) with margin for the wall-bounded, layered bed.
     let scene = reduced(
         "packing",
-        &[("count = 1500 ", "count = 400 "), ("start = 0.3 ", "start = 0.15 "), ("stop = 1.1 ", "stop = 0.55 "), ("steps = 35000 ", "steps = 16250 ")],
+        &[
+            ("count = 1500 ", "count = 400 "),
+            ("start = 0.3 ", "start = 0.15 "),
+            ("stop = 1.1 ", "stop = 0.55 "),
+            ("steps = 35000 ", "steps = 16250 "),
+        ],
     );
     let mut sim = Simulation::new(&scene);
     run(&mut sim, scene.steps, |_| {});
