@@ -165,3 +165,25 @@ fn walls_csv_carries_the_weight_of_a_resting_sphere_and_walls_pvd_lists_every_fr
     let pvd = std::fs::read_to_string(dir.join("run/walls.pvd")).unwrap();
     assert_eq!(pvd.matches("<DataSet").count(), 11, "{pvd}");
 }
+
+#[test]
+fn a_run_folder_holds_the_files_its_scene_names_and_its_scene_loads_from_there() {
+    // Expectation: the copied scene, read from the run folder alone, has the same mesh wall (vertices
+    // equal) as the scene as run, so post-processing needs nothing outside the folder.
+    let dir = tempdir("inputs");
+    std::fs::write(
+        dir.join("tri.stl"),
+        "solid t\nfacet normal 0 1 0\nouter loop\nvertex -1 0 -1\nvertex -1 0 1\nvertex 1 0 1\nendloop\nendfacet\nendsolid t\n",
+    )
+    .unwrap();
+    let text = format!(
+        "{HEAD}# a mesh floor\n[[wall]]\nname = \"tri\"\nshape = \"mesh\"\nfile = \"tri.stl\" # the floor\n\
+         [[particle]]\nradius = 0.002\nposition = [0.1, 0.01, 0.5]\n[output]\noutput_frequency = 5000\n"
+    );
+    let scene = run_in(&dir, &text);
+    let copied = Scene::load(&dir.join("run/scene.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert!(dir.join("run/inputs/tri.stl").is_file());
+    assert_eq!(copied.walls, scene.walls);
+    let t = std::fs::read_to_string(dir.join("run/scene.toml")).unwrap();
+    assert!(t.contains("file = \"inputs/tri.stl\" # the floor") && t.contains("# a mesh floor"), "{t}");
+}

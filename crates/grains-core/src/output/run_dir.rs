@@ -112,7 +112,17 @@ impl RunWriter {
     pub fn create(dir: &Path, scene: &Scene) -> Result<RunWriter, RunError> {
         let d = dir.display();
         std::fs::create_dir_all(dir).map_err(io(format!("cannot create the output folder {d}")))?;
-        write_atomic(&dir.join("scene.toml"), scene.source_text.as_bytes())
+        // The scene as run, with the files it names copied into inputs/ so the folder stands alone.
+        let (text, copies) = scene.relocated();
+        if !copies.is_empty() {
+            let inputs = dir.join("inputs");
+            std::fs::create_dir_all(&inputs).map_err(io(format!("cannot create {}", inputs.display())))?;
+            for (src, name) in copies {
+                let bytes = std::fs::read(&src).map_err(io(format!("cannot read {}", src.display())))?;
+                write_atomic(&inputs.join(&name), &bytes).map_err(io(format!("cannot write inputs/{name}")))?;
+            }
+        }
+        write_atomic(&dir.join("scene.toml"), text.as_bytes())
             .map_err(io(format!("cannot write into the output folder {d}")))?;
         let s = scene.output.clone();
         if s.vtk {

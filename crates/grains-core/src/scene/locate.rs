@@ -65,17 +65,17 @@ pub(crate) struct Ctx<'a> {
     pub(crate) name: &'a str,
     /// Folder that file names in the scene are relative to (the scene file's folder).
     pub(crate) dir: &'a std::path::Path,
+    /// Files the scene names: (as written, where they are), for the run folder's copy.
+    pub(crate) inputs: std::cell::RefCell<Vec<(String, std::path::PathBuf)>>,
 }
 
 impl Ctx<'_> {
     /// A file named in the scene, relative to the scene file's folder unless absolute.
     pub(crate) fn path_of(&self, file: &str) -> std::path::PathBuf {
         let p = std::path::Path::new(file);
-        if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            self.dir.join(p)
-        }
+        let path = if p.is_absolute() { p.to_path_buf() } else { self.dir.join(p) };
+        self.inputs.borrow_mut().push((file.to_string(), path.clone()));
+        path
     }
 }
 

@@ -32,7 +32,15 @@ pub fn scene_help() -> &'static str {
     static HELP: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     HELP.get_or_init(|| {
         let mut s = String::from("grains scene files (TOML). SI units throughout. Keys marked * are required.\n\n");
-        for part in [simulation::HELP, materials::HELP, walls::HELP, particles::HELP, create::HELP, output::HELP] {
+        for part in [
+            simulation::HELP,
+            materials::HELP,
+            walls::HELP,
+            particles::HELP,
+            create::HELP,
+            create::outlet::HELP,
+            output::HELP,
+        ] {
             s.push_str(part);
             s.push('\n');
         }
@@ -150,6 +158,8 @@ pub struct Scene {
     pub source_text: String,
     /// The scene file name as the user gave it, or `<built-in tutorial>`.
     pub source_name: String,
+    /// Files the scene names (STL meshes, particle files): (as written, where they were read from).
+    pub inputs: Vec<(String, PathBuf)>,
 }
 
 impl Scene {
@@ -180,7 +190,71 @@ impl Scene {
     /// Parse and check scene text whose file names (STL meshes, particle files) are relative to `dir`.
     pub fn parse_in(text: &str, name: &str, dir: &Path) -> Result<Scene, SceneError> {
         let file: SceneFile = toml::from_str(text).map_err(|e| serde_error(text, name, &e))?;
-        check(&Ctx { text, name, dir }, file)
+        check(&Ctx { text, name, dir, inputs: Default::default() }, file)
+    }
+
+    /// The scene text for a run folder whose `inputs/` holds a copy of each input file: every
+    /// `file = "…"` naming one of [`Scene::inputs`] is rewritten to `inputs/NAME` (comments and layout
+    /// kept), and the (source, name in `inputs/`) pairs to copy.
+    pub fn relocated(&self) -> (String, Vec<(PathBuf, String)>) {
+        let mut names: Vec<(String, PathBuf, String)> = Vec::new();
+        for (written, path) in &self.inputs {
+            if names.iter().any(|(w, _, _)| w == written) {
+                continue;
+            }
+            let base = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "input".into());
+            let mut name = base.clone();
+            let mut k = 1;
+            while names.iter().any(|(_, _, n)| *n == name) {
+                name = format!("{k}_{base}");
+                k += 1;
+            }
+            names.push((written.clone(), path.clone(), name));
+        }
+        let Ok(mut doc) = self.source_text.parse::<toml_edit::DocumentMut>() else {
+            return (self.source_text.clone(), Vec::new());
+        };
+        fn walk(item: &mut toml_edit::Item, names: &[(String, PathBuf, String)]) {
+            match item {
+                toml_edit::Item::Table(t) => t.iter_mut().for_each(|(k, v)| visit(k.get(), v, names)),
+                toml_edit::Item::ArrayOfTables(a) => {
+                    a.iter_mut().for_each(|t| t.iter_mut().for_each(|(k, v)| visit(k.get(), v, names)))
+                }
+                toml_edit::Item::Value(toml_edit::Value::InlineTable(t)) => {
+                    for (k, v) in t.iter_mut() {
+                        if let (true, Some(s)) = (k.get() == "file", v.as_str()) {
+                            if let Some((_, _, n)) = names.iter().find(|(w, _, _)| w == s) {
+                                let decor = v.decor().clone();
+                                *v = toml_edit::Value::from(format!("inputs/{n}"));
+                                *v.decor_mut() = decor;
+                            }
+                        } else if let toml_edit::Value::InlineTable(_) = v {
+                            let mut it = toml_edit::Item::Value(v.clone());
+                            walk(&mut it, names);
+                            if let toml_edit::Item::Value(nv) = it {
+                                *v = nv;
+                            }
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        fn visit(key: &str, v: &mut toml_edit::Item, names: &[(String, PathBuf, String)]) {
+            if key == "file" {
+                if let Some(val) = v.as_value_mut() {
+                    if let Some((_, _, n)) = names.iter().find(|(w, _, _)| Some(w.as_str()) == val.as_str()) {
+                        let decor = val.decor().clone();
+                        *val = toml_edit::Value::from(format!("inputs/{n}"));
+                        *val.decor_mut() = decor;
+                    }
+                }
+                return;
+            }
+            walk(v, names);
+        }
+        walk(doc.as_item_mut(), &names);
+        (doc.to_string(), names.into_iter().map(|(_, p, n)| (p, n)).collect())
     }
 
     /// Number of particles.
@@ -268,6 +342,7 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
         camera,
         source_text: ctx.text.to_string(),
         source_name: ctx.name.to_string(),
+        inputs: ctx.inputs.borrow().clone(),
     })
 }
 

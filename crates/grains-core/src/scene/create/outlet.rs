@@ -4,6 +4,14 @@ use super::keys::Tbl;
 use super::region::Region;
 use crate::scene::SceneError;
 
+/// `grains help scene`: this table's keys.
+pub(crate) const HELP: &str = r#"[[outlet]]              particles whose centre enters the region are removed and counted (stats.csv:
+                        removed, removed_mass; run.log: per outlet); their contacts are simply dropped.
+  region*               –        { shape = "box" | "cylinder" | "stl", ... } as for [[fill]].
+  name                  –        name in run.log (default outletN).
+  every                 –        steps between checks (default 10): a particle leaves at most this late.
+"#;
+
 /// A checked outlet.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outlet {
