@@ -24,8 +24,11 @@ pub fn parallel(n: usize) -> bool {
 #[derive(Debug, Clone, Default)]
 pub struct CellGrid {
     origin: V3,
-    inv_cell: f64,
+    inv_cell: [f64; 3],
     dims: [usize; 3],
+    /// Periodic axes (their cells wrap) and the box lengths along them, m.
+    periodic: [bool; 3],
+    period: [f64; 3],
     cell_start: Vec<u32>,
     items: Vec<u32>,
     cell_of: Vec<u32>,
@@ -60,8 +63,59 @@ impl CellGrid {
             cell *= (total / limit).cbrt().max(1.01);
         }
         self.origin = if n == 0 { V3::ZERO } else { V3::from_array(lo) };
-        self.inv_cell = 1.0 / cell;
+        self.inv_cell = [1.0 / cell; 3];
         self.dims = dims;
+        self.periodic = [false; 3];
+        self.fill(pos);
+    }
+
+    /// Sort `pos` into cells of edge at least `cell` (m) over a box that is periodic along `axes`,
+    /// from `lo` with lengths `len` (m; positions already wrapped into it): along a periodic axis the
+    /// cells tile the length exactly (at least 3 of them, which the scene checks).
+    pub fn build_periodic(&mut self, pos: &[V3], cell: f64, lo: V3, len: V3, axes: [bool; 3]) {
+        let n = pos.len();
+        let mut plo = [f64::INFINITY; 3];
+        let mut phi = [f64::NEG_INFINITY; 3];
+        for p in pos {
+            for k in 0..3 {
+                plo[k] = plo[k].min(p[k]);
+                phi[k] = phi[k].max(p[k]);
+            }
+        }
+        let cell = cell.max(1e-300);
+        let mut origin = [0.0; 3];
+        for k in 0..3 {
+            if axes[k] {
+                self.dims[k] = ((len[k] / cell).floor() as usize).clamp(1, 1 << 20);
+                self.inv_cell[k] = self.dims[k] as f64 / len[k];
+                origin[k] = lo[k];
+            } else {
+                let span = if n == 0 { 0.0 } else { phi[k] - plo[k] };
+                self.dims[k] = ((span / cell).floor() as usize).saturating_add(1).min(1 << 20);
+                self.inv_cell[k] = 1.0 / cell;
+                origin[k] = if n == 0 { 0.0 } else { plo[k] };
+            }
+        }
+        // Keep the grid at most ~2 cells per particle along the open axes (as `build` does).
+        while (self.dims[0] as f64) * (self.dims[1] as f64) * (self.dims[2] as f64) > (2 * n).max(64) as f64 {
+            let Some(k) =
+                (0..3).filter(|&k| self.dims[k] > 3 || !axes[k] && self.dims[k] > 1).max_by_key(|&k| self.dims[k])
+            else {
+                break;
+            };
+            self.dims[k] = if axes[k] { (self.dims[k] / 2).max(3) } else { self.dims[k].div_ceil(2) };
+            self.inv_cell[k] = if axes[k] { self.dims[k] as f64 / len[k] } else { self.inv_cell[k] / 2.0 };
+        }
+        self.origin = V3::from_array(origin);
+        self.periodic = axes;
+        self.period = len.to_array();
+        self.fill(pos);
+    }
+
+    /// Counting sort of `pos` into the cells set up by a build.
+    fn fill(&mut self, pos: &[V3]) {
+        let n = pos.len();
+        let dims = self.dims;
         let ncell = dims[0] * dims[1] * dims[2];
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
@@ -91,7 +145,7 @@ impl CellGrid {
     fn coords(&self, p: V3) -> [usize; 3] {
         let mut c = [0usize; 3];
         for k in 0..3 {
-            let f = ((p[k] - self.origin[k]) * self.inv_cell).floor();
+            let f = ((p[k] - self.origin[k]) * self.inv_cell[k]).floor();
             c[k] = if f <= 0.0 { 0 } else { (f as usize).min(self.dims[k] - 1) };
         }
         c
@@ -100,6 +154,48 @@ impl CellGrid {
     #[inline(always)]
     fn cell_index(&self, c: [usize; 3]) -> usize {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    /// Call `f(j, code)` for every particle j in the 27 cells around the cell of `p`, wrapping along the
+    /// periodic axes: `code` (0..27) names the image of j that is near, see [`shift_of`].
+    #[inline(always)]
+    pub fn for_each_near_periodic(&self, p: V3, mut f: impl FnMut(usize, u8)) {
+        let c = self.coords(p);
+        let mut cell = [[(usize::MAX, 0i32); 3]; 3];
+        for k in 0..3 {
+            let d = self.dims[k];
+            for (s, o) in [-1i32, 0, 1].into_iter().enumerate() {
+                let x = c[k] as i64 + o as i64;
+                cell[k][s] = if (0..d as i64).contains(&x) {
+                    (x as usize, 0)
+                } else if self.periodic[k] && d >= 3 {
+                    // Below 0: the cell at the far end, whose particles are near at x − L; above: x + L.
+                    (x.rem_euclid(d as i64) as usize, if x < 0 { -1 } else { 1 })
+                } else {
+                    (usize::MAX, 0)
+                };
+            }
+        }
+        for (cz, sz) in cell[2] {
+            if cz == usize::MAX {
+                continue;
+            }
+            for (cy, sy) in cell[1] {
+                if cy == usize::MAX {
+                    continue;
+                }
+                for (cx, sx) in cell[0] {
+                    if cx == usize::MAX {
+                        continue;
+                    }
+                    let ci = self.cell_index([cx, cy, cz]);
+                    let code = ((sx + 1) + 3 * (sy + 1) + 9 * (sz + 1)) as u8;
+                    for &j in &self.items[self.cell_start[ci] as usize..self.cell_start[ci + 1] as usize] {
+                        f(j as usize, code);
+                    }
+                }
+            }
+        }
     }
 
     /// Call `f(j)` for every particle j in the 27 cells around particle i's cell.
@@ -169,6 +265,12 @@ pub struct NeighbourList {
     pub skin: f64,
     /// Number of builds so far.
     pub builds: u64,
+    /// Periodic box (lower corner m, lengths m, periodic axes), or `None`.
+    pub periodic: Option<(V3, V3, [bool; 3])>,
+    /// Per pair, when periodic: which image of j is near i (see [`NeighbourList::shifts`]).
+    pub shift: Vec<u8>,
+    /// The 27 image offsets, m: image `c` of j is at x_j + shifts[c] (13 = no shift).
+    pub shifts: [V3; 27],
     grid: CellGrid,
     counts: Vec<u32>,
     new_start: Vec<u32>,
@@ -182,6 +284,16 @@ impl NeighbourList {
     /// An empty list with skin `skin` (m).
     pub fn new(skin: f64) -> NeighbourList {
         NeighbourList { skin, ..Default::default() }
+    }
+
+    /// An empty list with skin `skin` (m) in a box periodic along `axes`, from `lo` with lengths `len` (m).
+    pub fn new_periodic(skin: f64, lo: V3, len: V3, axes: [bool; 3]) -> NeighbourList {
+        let mut shifts = [V3::ZERO; 27];
+        for (c, s) in shifts.iter_mut().enumerate() {
+            let m = [(c % 3) as f64 - 1.0, ((c / 3) % 3) as f64 - 1.0, (c / 9) as f64 - 1.0];
+            *s = V3::new(m[0] * len.x, m[1] * len.y, m[2] * len.z);
+        }
+        NeighbourList { skin, periodic: Some((lo, len, axes)), shifts, ..Default::default() }
     }
 
     /// Number of pairs in the list.
@@ -212,7 +324,7 @@ impl NeighbourList {
             return;
         }
         let mut start = vec![0u32];
-        let (mut second, mut spring, mut aux) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut second, mut spring, mut aux, mut shift) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for (i, &to) in map.iter().enumerate() {
             if to == u32::MAX {
                 continue;
@@ -221,6 +333,9 @@ impl NeighbourList {
                 let j = map[self.second[k] as usize];
                 if j != u32::MAX {
                     second.push(j);
+                    if !self.shift.is_empty() {
+                        shift.push(self.shift[k]);
+                    }
                     spring.push(self.spring[k]);
                     if !self.aux.is_empty() {
                         aux.push(self.aux[k]);
@@ -234,6 +349,7 @@ impl NeighbourList {
         }
         self.start = start;
         self.second = second;
+        self.shift = shift;
         self.spring = spring;
         self.aux = aux;
         // The reference no longer matches the particles: the next evaluation rebuilds.
@@ -245,19 +361,32 @@ impl NeighbourList {
         let n = pos.len();
         let rmax = radius.iter().cloned().fold(0.0, f64::max);
         let skin = self.skin;
-        self.grid.build(pos, 2.0 * rmax + skin);
+        let periodic = self.periodic;
+        match periodic {
+            Some((lo, len, axes)) => self.grid.build_periodic(pos, 2.0 * rmax + skin, lo, len, axes),
+            None => self.grid.build(pos, 2.0 * rmax + skin),
+        }
         let grid = &self.grid;
-        let is_pair = |i: usize, j: usize| {
+        let shifts = &self.shifts;
+        let is_pair = |i: usize, j: usize, code: u8| {
             let cut = radius[i] + radius[j] + skin;
-            j > i && (pos[j] - pos[i]).length_squared() < cut * cut
+            j > i && (pos[j] + shifts[code as usize] - pos[i]).length_squared() < cut * cut
+        };
+        // Every particle j near particle i, with the code of the near image (13: itself).
+        let near = |i: usize, f: &mut dyn FnMut(usize, u8)| {
+            if periodic.is_some() {
+                grid.for_each_near_periodic(pos[i], &mut *f);
+            } else {
+                grid.for_each_near(pos[i], |j| f(j, 13));
+            }
         };
         // Pass 1: count partners per particle.
         self.counts.clear();
         self.counts.resize(n, 0);
         let count = |(i, c): (usize, &mut u32)| {
             let mut k = 0;
-            grid.for_each_near(pos[i], |j| {
-                if is_pair(i, j) {
+            near(i, &mut |j, code| {
+                if is_pair(i, j, code) {
                     k += 1
                 }
             });
@@ -291,9 +420,11 @@ impl NeighbourList {
         let has_old = old_start.len() == n + 1;
         let fill = |i: usize, row: &mut [u32], springs: &mut [V3], aux: &mut [Aux]| {
             let mut k = 0;
-            grid.for_each_near(pos[i], |j| {
-                if is_pair(i, j) {
-                    row[k] = j as u32;
+            // Periodic: j and its image code packed as 32 j + code, so one sort orders both.
+            let pack = if periodic.is_some() { 5 } else { 0 };
+            near(i, &mut |j, code| {
+                if is_pair(i, j, code) {
+                    row[k] = ((j as u32) << pack) | if pack > 0 { code as u32 } else { 0 };
                     k += 1;
                 }
             });
@@ -302,7 +433,8 @@ impl NeighbourList {
                 let (a, b) = (old_start[i] as usize, old_start[i + 1] as usize);
                 let (orow, osp) = (&old_second[a..b], &old_spring[a..b]);
                 let mut o = 0;
-                for (slot, &j) in row.iter().enumerate() {
+                for (slot, &packed) in row.iter().enumerate() {
+                    let j = packed >> pack;
                     while o < orow.len() && orow[o] < j {
                         o += 1;
                     }
@@ -317,6 +449,11 @@ impl NeighbourList {
         };
         let slots = Slots { second: &mut self.new_second, springs: &mut self.new_spring, aux: &mut self.new_aux };
         fill_rows(&self.new_start, 0, n, slots, parallel(n), &fill);
+        if periodic.is_some() {
+            self.shift.clear();
+            self.shift.extend(self.new_second.iter().map(|&v| (v & 31) as u8));
+            self.new_second.iter_mut().for_each(|v| *v >>= 5);
+        }
         std::mem::swap(&mut self.second, &mut self.new_second);
         std::mem::swap(&mut self.spring, &mut self.new_spring);
         std::mem::swap(&mut self.aux, &mut self.new_aux);
@@ -422,6 +559,43 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn periodic_list_equals_all_pairs_search_with_the_nearest_image() {
+        // Expectation: the O(n²) search over all pairs with the minimum-image distance along x and z
+        // (y open), and the image code giving that distance.
+        let mut rng = SplitMix64::new(11);
+        let (lo, len) = (V3::new(-0.1, 0.0, 0.2), V3::new(0.3, 0.5, 0.25));
+        let axes = [true, false, true];
+        let n = 2000;
+        let pos: Vec<V3> = (0..n)
+            .map(|_| lo + V3::new(rng.next_f64() * len.x, rng.next_f64() * 0.1, rng.next_f64() * len.z))
+            .collect();
+        let radius: Vec<f64> = (0..n).map(|_| 0.004 + 0.004 * rng.next_f64()).collect();
+        let skin = 0.002;
+        let mut list = NeighbourList::new_periodic(skin, lo, len, axes);
+        list.build(&pos, &radius);
+        let mut want = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                let mut d = pos[j] - pos[i];
+                for k in [0, 2] {
+                    d[k] -= len[k] * (d[k] / len[k]).round();
+                }
+                let cut = radius[i] + radius[j] + skin;
+                if d.length_squared() < cut * cut {
+                    want.push((i as u32, j as u32, d));
+                }
+            }
+        }
+        assert_eq!(list.len(), want.len());
+        for (k, &(i, j, d)) in want.iter().enumerate() {
+            assert_eq!((list.first[k], list.second[k]), (i, j));
+            let got = pos[j as usize] + list.shifts[list.shift[k] as usize] - pos[i as usize];
+            assert!((got - d).length() < 1e-12, "pair ({i}, {j}): {got} vs {d}");
+        }
+        assert!(list.shift.iter().any(|&c| c != 13), "no pair across the boundary");
     }
 
     #[test]

@@ -188,9 +188,23 @@ impl Simulation {
     pub fn new(scene: &Scene) -> Simulation {
         let world = World::from_scene(scene);
         let n = world.particles.len();
-        let rmax = world.particles.radius.iter().cloned().fold(0.0, f64::max);
+        // The largest radius now or to be poured sets the skin.
+        let rmax = world
+            .particles
+            .radius
+            .iter()
+            .cloned()
+            .chain(scene.pours.iter().map(|p| p.size.max_radius()))
+            .fold(0.0, f64::max);
         let nw = scene.walls.len().max(1);
-        let mut list = NeighbourList::new(scene.neighbour_skin * rmax);
+        let skin = scene.neighbour_skin * rmax;
+        let mut list = match (scene.domain, scene.periodic.iter().any(|&p| p)) {
+            (Some((lo, hi)), true) => {
+                let (lo, hi) = (V3::from_array(lo), V3::from_array(hi));
+                NeighbourList::new_periodic(skin, lo, hi - lo, scene.periodic)
+            }
+            _ => NeighbourList::new(skin),
+        };
         let p = &world.particles;
         let fixed = (0..n).filter(|&i| p.inv_mass[i] == 0.0).map(|i| (i as u32, p.velocity[i])).collect();
         list.keep_aux = scene.law.needs_aux();
@@ -317,7 +331,12 @@ impl Simulation {
 
     fn check_domain(&self) -> Result<(), PhysicsError> {
         let Some((lo, hi)) = self.domain else { return Ok(()) };
-        let outside = |x: &V3| x.cmplt(lo).any() || x.cmpgt(hi).any();
+        // Along a periodic axis a particle may stray out until the next list build brings it back.
+        let open = match self.list.periodic {
+            Some((_, _, axes)) => glam::BVec3::new(!axes[0], !axes[1], !axes[2]),
+            None => glam::BVec3::TRUE,
+        };
+        let outside = |x: &V3| ((x.cmplt(lo) | x.cmpgt(hi)) & open).any();
         let pos = &self.world.particles.position;
         let bad =
             if parallel(pos.len()) { pos.par_iter().position_first(outside) } else { pos.iter().position(outside) };
@@ -484,13 +503,25 @@ impl Simulation {
 
     /// Evaluate all contact forces and torques at the current state into `particles.force/torque`.
     pub fn compute_forces(&mut self) -> Result<(), PhysicsError> {
-        let p = &self.world.particles;
         let time = self.time();
         self.wall_now.clear();
         self.wall_now.extend(self.world.walls.iter().map(|w| WallNow::of(w, time)));
         let walls_moved_far = self.walls_moved_far();
-        if self.moved_far || walls_moved_far || self.list.reference().len() != p.len() {
+        if self.moved_far || walls_moved_far || self.list.reference().len() != self.world.particles.len() {
             self.moved_far = false;
+            if let Some((lo, len, axes)) = self.list.periodic {
+                // Back into the box along the periodic axes (between builds a particle may stray out by
+                // less than half the skin; the image codes of its pairs stay right until the next build).
+                for x in self.world.particles.position.iter_mut() {
+                    for k in 0..3 {
+                        if axes[k] {
+                            let u = (x[k] - lo[k]).rem_euclid(len[k]);
+                            x[k] = lo[k] + if u < len[k] { u } else { 0.0 };
+                        }
+                    }
+                }
+            }
+            let p = &self.world.particles;
             self.list.build(&p.position, &p.radius);
             std::mem::swap(&mut self.slots, &mut self.old_slots);
             self.slots.build(
@@ -512,6 +543,7 @@ impl Simulation {
             self.pair_overlap.clear();
             self.pair_overlap.resize(m, f64::NAN);
         }
+        let p = &self.world.particles;
         let dt = self.dt;
         let law = self.law;
         let table = &self.world.table;
@@ -546,6 +578,8 @@ impl Simulation {
                 contacts: &p.n_contacts,
                 start: &self.list.start,
                 second: &self.list.second,
+                shift: &self.list.shift,
+                shifts: &self.list.shifts,
                 failed: &failed_pair,
             };
             let out = PairOut {
@@ -752,6 +786,9 @@ struct PairCtx<'a> {
     contacts: &'a [u32],
     start: &'a [u32],
     second: &'a [u32],
+    /// Per pair, the image of j that is near (empty unless periodic) and the 27 image offsets, m.
+    shift: &'a [u8],
+    shifts: &'a [V3; 27],
     failed: &'a AtomicUsize,
 }
 
@@ -857,7 +894,10 @@ fn pair_rows(c: &PairCtx, law: ContactLaw, i0: usize, i1: usize, out: PairOut) {
         for k in c.start[i] as usize..c.start[i + 1] as usize {
             let j = c.second[k] as usize;
             let s = k - base;
-            let d = c.s.pos[j] - xi;
+            let mut d = c.s.pos[j] - xi;
+            if let Some(&code) = c.shift.get(k) {
+                d += c.shifts[code as usize];
+            }
             let cut = ri + c.s.rad[j];
             let dist2 = d.length_squared();
             // Apart, unless a bonded JKR contact still holds (it was in contact at the last evaluation).

@@ -136,6 +136,8 @@ pub struct Scene {
     pub neighbour_skin: f64,
     /// Optional domain box (min, max), m: a particle leaving it stops the run as lost.
     pub domain: Option<([f64; 3], [f64; 3])>,
+    /// Axes along which the domain box is periodic.
+    pub periodic: [bool; 3],
     /// Materials.
     pub materials: Vec<Material>,
     /// `[[pair]]` values that replace the mean of two materials'.
@@ -319,6 +321,7 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
     let pours = create::check_pours(ctx, &f.pours, &materials)?;
     let outlets = create::check_outlets(ctx, &f.outlets)?;
     check_jkr_reach(ctx, &sim, &materials, &pairs, &particles)?;
+    check_periodic(ctx, &sim, &particles, &pours)?;
     let output = output::check_output(ctx, &f.output, particles.radius.len())?;
     let camera = output::check_camera(ctx, &f.camera)?;
     Ok(Scene {
@@ -331,6 +334,7 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
         max_overlap: sim.max_overlap,
         neighbour_skin: sim.neighbour_skin,
         domain: sim.domain,
+        periodic: sim.periodic,
         materials,
         pairs,
         walls,
@@ -344,6 +348,33 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
         source_name: ctx.name.to_string(),
         inputs: ctx.inputs.borrow().clone(),
     })
+}
+
+/// A periodic box must be at least three neighbour cells long along each periodic axis, so that a pair
+/// meets through one image only.
+fn check_periodic(
+    ctx: &Ctx,
+    sim: &simulation::SimulationSettings,
+    particles: &ParticleInit,
+    pours: &[create::Pour],
+) -> Result<(), SceneError> {
+    let Some((lo, hi)) = sim.domain else { return Ok(()) };
+    let r_max = particles.radius.iter().cloned().chain(pours.iter().map(|p| p.size.max_radius())).fold(0.0, f64::max);
+    let cell = 2.0 * r_max + sim.neighbour_skin * r_max;
+    for k in 0..3 {
+        if sim.periodic[k] && hi[k] - lo[k] < 3.0 * cell {
+            return Err(ctx.err(
+                &[locate::Seg::Key("simulation"), locate::Seg::Key("periodic")],
+                format!(
+                    "the box is {:.4e} m long along {}, less than 3 × (2 r_max + skin) = {:.4e} m: too short to be periodic",
+                    hi[k] - lo[k],
+                    ["x", "y", "z"][k],
+                    3.0 * cell
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A bonded JKR contact holds to a separation of |δ_c| past touching; the Verlet list keeps it only while

@@ -68,6 +68,9 @@ pub(crate) const HELP: &str = r#"[simulation]
                                  radius (default 0.5).
   neighbour_skin        –        Verlet-list skin as a fraction of the largest radius (default 0.3).
   domain_min, domain_max  m      optional box; a particle leaving it stops the run ("particle lost").
+  periodic              –        axes along which the domain box is periodic, e.g. ["x", "z"]: a particle
+                                 leaving one side comes back at the other, and contacts act across it
+                                 (the box must be at least 3 × (2 r_max + skin) long along each).
 "#;
 
 /// The `[simulation]` table as written.
@@ -110,6 +113,8 @@ pub(crate) struct SimulationSpec {
     domain_min: Option<[f64; 3]>,
     #[serde(default)]
     domain_max: Option<[f64; 3]>,
+    #[serde(default)]
+    periodic: Option<Vec<String>>,
 }
 
 /// Time integration scheme (physics.md, "Equations of motion and time integration").
@@ -134,6 +139,7 @@ pub(crate) struct SimulationSettings {
     pub max_overlap: f64,
     pub neighbour_skin: f64,
     pub domain: Option<([f64; 3], [f64; 3])>,
+    pub periodic: [bool; 3],
 }
 
 /// Check the `[simulation]` table.
@@ -238,7 +244,23 @@ pub(crate) fn check(ctx: &Ctx, s: &SimulationSpec) -> Result<SimulationSettings,
         (Some(_), None) => return Err(ctx.err(&key("domain_min"), "domain_min needs domain_max too")),
         (None, Some(_)) => return Err(ctx.err(&key("domain_max"), "domain_max needs domain_min too")),
     };
+    let mut periodic = [false; 3];
+    for a in s.periodic.iter().flatten() {
+        let k = match a.as_str() {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            other => {
+                return Err(ctx.err(&key("periodic"), format!("unknown axis `{other}`; allowed: \"x\", \"y\", \"z\"")))
+            }
+        };
+        periodic[k] = true;
+    }
+    if periodic.iter().any(|&p| p) && domain.is_none() {
+        return Err(ctx.err(&key("periodic"), "periodic boundaries need the box: give domain_min and domain_max"));
+    }
     Ok(SimulationSettings {
+        periodic,
         time_step,
         steps: s.steps,
         gravity,

@@ -686,7 +686,12 @@ mod tests {
         let t: toml::Table =
             toml::from_str("size = { distribution = \"discrete\", radii = [1e-3, 2e-3], mass_fractions = [0.5, 0.5] }")
                 .unwrap();
-        let ctx = crate::scene::locate::Ctx { text: "", name: "t", dir: std::path::Path::new(".") };
+        let ctx = crate::scene::locate::Ctx {
+            text: "",
+            name: "t",
+            dir: std::path::Path::new("."),
+            inputs: Default::default(),
+        };
         let d = parse_size(&Tbl::new(&ctx, &t, vec![]), "size").unwrap().unwrap();
         let SizeDist::Discrete { number_fractions, .. } = &d else { panic!() };
         assert!((number_fractions[0] - 8.0 / 9.0).abs() < 1e-15);
