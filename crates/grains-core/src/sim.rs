@@ -188,16 +188,8 @@ impl Simulation {
     pub fn new(scene: &Scene) -> Simulation {
         let world = World::from_scene(scene);
         let n = world.particles.len();
-        // The largest radius now or to be poured sets the skin.
-        let rmax = world
-            .particles
-            .radius
-            .iter()
-            .cloned()
-            .chain(scene.pours.iter().map(|p| p.size.max_radius()))
-            .fold(0.0, f64::max);
         let nw = scene.walls.len().max(1);
-        let skin = scene.neighbour_skin * rmax;
+        let skin = scene.skin();
         let mut list = match (scene.domain, scene.periodic.iter().any(|&p| p)) {
             (Some((lo, hi)), true) => {
                 let (lo, hi) = (V3::from_array(lo), V3::from_array(hi));

@@ -259,6 +259,12 @@ impl Scene {
         (doc.to_string(), names.into_iter().map(|(_, p, n)| (p, n)).collect())
     }
 
+    /// The Verlet-list skin, m: `neighbour_skin` × the smallest radius now or to be poured (an
+    /// absolute distance, so a 10:1 mixture does not give the small particles a skin of their size).
+    pub fn skin(&self) -> f64 {
+        self.neighbour_skin * smallest_radius(&self.particles, &self.pours)
+    }
+
     /// Number of particles.
     pub fn n_particles(&self) -> usize {
         self.particles.radius.len()
@@ -320,7 +326,7 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
     let size_report = create::check_created(ctx, &f.fills, &f.reads, &materials, &walls, &sim, &mut particles)?;
     let pours = create::check_pours(ctx, &f.pours, &materials)?;
     let outlets = create::check_outlets(ctx, &f.outlets)?;
-    check_jkr_reach(ctx, &sim, &materials, &pairs, &particles)?;
+    check_jkr_reach(ctx, &sim, &materials, &pairs, &particles, &pours)?;
     check_periodic(ctx, &sim, &particles, &pours)?;
     let output = output::check_output(ctx, &f.output, particles.radius.len())?;
     let camera = output::check_camera(ctx, &f.camera)?;
@@ -350,6 +356,17 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
     })
 }
 
+/// The smallest radius of the particles and of what the pours will insert, m (0 when there is none).
+fn smallest_radius(particles: &ParticleInit, pours: &[create::Pour]) -> f64 {
+    let r =
+        particles.radius.iter().cloned().chain(pours.iter().map(|p| p.size.min_radius())).fold(f64::INFINITY, f64::min);
+    if r.is_finite() {
+        r
+    } else {
+        0.0
+    }
+}
+
 /// A periodic box must be at least three neighbour cells long along each periodic axis, so that a pair
 /// meets through one image only.
 fn check_periodic(
@@ -360,7 +377,7 @@ fn check_periodic(
 ) -> Result<(), SceneError> {
     let Some((lo, hi)) = sim.domain else { return Ok(()) };
     let r_max = particles.radius.iter().cloned().chain(pours.iter().map(|p| p.size.max_radius())).fold(0.0, f64::max);
-    let cell = 2.0 * r_max + sim.neighbour_skin * r_max;
+    let cell = 2.0 * r_max + sim.neighbour_skin * smallest_radius(particles, pours);
     for k in 0..3 {
         if sim.periodic[k] && hi[k] - lo[k] < 3.0 * cell {
             return Err(ctx.err(
@@ -385,12 +402,14 @@ fn check_jkr_reach(
     materials: &[Material],
     pairs: &[PairOverride],
     particles: &ParticleInit,
+    pours: &[create::Pour],
 ) -> Result<(), SceneError> {
     if sim.law.cohesion != crate::contact::CohesionModel::Jkr {
         return Ok(());
     }
     let r_max = particles.radius.iter().cloned().fold(0.0, f64::max);
-    let skin = sim.neighbour_skin * r_max;
+    let r_min = smallest_radius(particles, pours);
+    let skin = sim.neighbour_skin * r_min;
     let table = crate::world::PairTable::new(materials, pairs, &sim.law);
     let reach = table
         .all()
@@ -403,9 +422,9 @@ fn check_jkr_reach(
             &[locate::Seg::Key("simulation"), locate::Seg::Key("neighbour_skin")],
             format!(
                 "JKR contacts hold until the surfaces are {reach:.3e} m apart, beyond the neighbour-list skin \
-                 {skin:.3e} m (neighbour_skin = {} × the largest radius); raise neighbour_skin above {:.3}",
+                 {skin:.3e} m (neighbour_skin = {} × the smallest radius); raise neighbour_skin above {:.3}",
                 sim.neighbour_skin,
-                reach / r_max
+                reach / r_min
             ),
         ));
     }

@@ -66,7 +66,7 @@ pub(crate) const HELP: &str = r#"[simulation]
                                  (default 0.01); more is an error.
   max_overlap           –        overlap that stops the run as exploding, fraction of the smaller
                                  radius (default 0.5).
-  neighbour_skin        –        Verlet-list skin as a fraction of the largest radius (default 0.3).
+  neighbour_skin        –        Verlet-list skin as a fraction of the smallest radius (default 0.3).
   domain_min, domain_max  m      optional box; a particle leaving it stops the run ("particle lost").
   periodic              –        axes along which the domain box is periodic, e.g. ["x", "z"]: a particle
                                  leaving one side comes back at the other, and contacts act across it
