@@ -373,19 +373,21 @@ impl NeighbourList {
             j > i && (pos[j] + shifts[code as usize] - pos[i]).length_squared() < cut * cut
         };
         // Every particle j near particle i, with the code of the near image (13: itself).
-        let near = |i: usize, f: &mut dyn FnMut(usize, u8)| {
-            if periodic.is_some() {
-                grid.for_each_near_periodic(pos[i], &mut *f);
+        #[inline(always)]
+        fn near_each(grid: &CellGrid, periodic: bool, p: V3, mut f: impl FnMut(usize, u8)) {
+            if periodic {
+                grid.for_each_near_periodic(p, f);
             } else {
-                grid.for_each_near(pos[i], |j| f(j, 13));
+                grid.for_each_near(p, |j| f(j, 13));
             }
-        };
+        }
+        let is_periodic = periodic.is_some();
         // Pass 1: count partners per particle.
         self.counts.clear();
         self.counts.resize(n, 0);
         let count = |(i, c): (usize, &mut u32)| {
             let mut k = 0;
-            near(i, &mut |j, code| {
+            near_each(grid, is_periodic, pos[i], |j, code| {
                 if is_pair(i, j, code) {
                     k += 1
                 }
@@ -422,7 +424,7 @@ impl NeighbourList {
             let mut k = 0;
             // Periodic: j and its image code packed as 32 j + code, so one sort orders both.
             let pack = if periodic.is_some() { 5 } else { 0 };
-            near(i, &mut |j, code| {
+            near_each(grid, is_periodic, pos[i], |j, code| {
                 if is_pair(i, j, code) {
                     row[k] = ((j as u32) << pack) | if pack > 0 { code as u32 } else { 0 };
                     k += 1;

@@ -866,16 +866,18 @@ fn pair_pass(c: &PairCtx, i0: usize, i1: usize, out: PairOut) {
     }
     // The default linear law gets its own copy of the loop with the law known at compile time, so that
     // its choices fold away and it runs as fast as a hand-written linear law.
-    if c.s.law.is_plain_linear() {
-        pair_rows(c, ContactLaw::PLAIN_LINEAR, i0, i1, out);
-    } else {
-        pair_rows(c, c.s.law, i0, i1, out);
+    // The same for a periodic box, whose pairs also carry an image offset.
+    match (c.s.law.is_plain_linear(), c.shift.is_empty()) {
+        (true, true) => pair_rows::<false>(c, ContactLaw::PLAIN_LINEAR, i0, i1, out),
+        (false, true) => pair_rows::<false>(c, c.s.law, i0, i1, out),
+        (_, false) => pair_rows::<true>(c, c.s.law, i0, i1, out),
     }
 }
 
-/// The loop of [`pair_pass`] over rows `i0..i1` with contact law `law`.
+/// The loop of [`pair_pass`] over rows `i0..i1` with contact law `law` (`PERIODIC`: add each pair's image
+/// offset).
 #[inline(always)]
-fn pair_rows(c: &PairCtx, law: ContactLaw, i0: usize, i1: usize, out: PairOut) {
+fn pair_rows<const PERIODIC: bool>(c: &PairCtx, law: ContactLaw, i0: usize, i1: usize, out: PairOut) {
     let base = c.start[i0] as usize;
     let jkr = law.cohesion == CohesionModel::Jkr;
     for i in i0..i1 {
@@ -887,8 +889,8 @@ fn pair_rows(c: &PairCtx, law: ContactLaw, i0: usize, i1: usize, out: PairOut) {
             let j = c.second[k] as usize;
             let s = k - base;
             let mut d = c.s.pos[j] - xi;
-            if let Some(&code) = c.shift.get(k) {
-                d += c.shifts[code as usize];
+            if PERIODIC {
+                d += c.shifts[c.shift[k] as usize];
             }
             let cut = ri + c.s.rad[j];
             let dist2 = d.length_squared();
@@ -1135,6 +1137,10 @@ struct WallAcc {
     deepest: f64,
 }
 
+impl WallAcc {
+    const ZERO: WallAcc = WallAcc { force: V3::ZERO, torque: V3::ZERO, count: 0, touching: 0, deepest: 0.0 };
+}
+
 /// Clear a slot: the contact it held has ended.
 #[inline(always)]
 fn free_slot(slots: &mut SlotsMut, s: usize) {
@@ -1181,7 +1187,29 @@ fn wall_entry(
         }
         return;
     }
+    *acc = finite_wall_entry(c, law, i, w, range, slots, std::mem::replace(acc, WallAcc::ZERO));
+}
+
+/// [`wall_entry`] for a finite wall, out of line: its working memory is per thread, and keeping it out of
+/// the plane path lets the sums of the common case stay in registers.
+#[inline(never)]
+fn finite_wall_entry(
+    c: &GatherCtx,
+    law: ContactLaw,
+    i: usize,
+    w: usize,
+    range: std::ops::Range<usize>,
+    slots: &mut SlotsMut,
+    mut acc: WallAcc,
+) -> WallAcc {
+    let s = c.s;
+    let now = &c.wall_now[w];
+    let (x, r) = (s.pos[i], s.rad[i]);
+    let jkr = law.cohesion == CohesionModel::Jkr;
+    let params = s.table.get(s.mat[i], c.wall_material[w]);
+    let acc_ref = &mut acc;
     WALL_SCRATCH.with(|cell| {
+        let acc = acc_ref;
         let mut guard = cell.borrow_mut();
         let (scratch, found) = &mut *guard;
         // A bonded JKR contact may hold a little beyond touching; look that far for every contact.
@@ -1224,6 +1252,7 @@ fn wall_entry(
             }
         }
     });
+    acc
 }
 
 /// One contact of particle i with wall w in slot k: unit normal `n_w` from the wall to the centre,

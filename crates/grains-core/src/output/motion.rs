@@ -11,13 +11,13 @@ pub fn header(n_particles: usize, velocities: bool) -> String {
     format!("{id}step,time,radius,x,y,z,rx,ry,rz{vel}\n")
 }
 
-/// Append the rows of one step (one per particle) to `out`, with velocities when `velocities`.
-pub fn push_rows(out: &mut Vec<u8>, step: u64, time: f64, p: &Particles, velocities: bool) {
+/// Append the rows of one step (one per particle) to `out`, with velocities when `velocities`, with
+/// each particle's stable id first when `with_id` (as the header says).
+pub fn push_rows(out: &mut Vec<u8>, step: u64, time: f64, p: &Particles, velocities: bool, with_id: bool) {
     use std::io::Write;
-    let with_id = p.len() > 1;
     for i in 0..p.len() {
         if with_id {
-            let _ = write!(out, "{i},");
+            let _ = write!(out, "{},", p.id[i]);
         }
         let _ = write!(out, "{step},");
         pyfloat::push(out, time);

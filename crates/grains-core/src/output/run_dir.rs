@@ -72,6 +72,8 @@ pub struct RunWriter {
     settings: OutputSettings,
     steps: u64,
     motion: Option<AtomicFile>,
+    /// motion_data.txt rows start with the particle's id (more than one particle, now or later).
+    motion_ids: bool,
     stats: Option<AtomicFile>,
     text: Vec<u8>,
     stats_text: Vec<u8>,
@@ -137,7 +139,8 @@ impl RunWriter {
                 remove_stale(&o, sub, ".vtp");
             }
         }
-        let n = scene.n_particles();
+        // Pours make more particles later: then every row names its particle.
+        let n = if scene.pours.is_empty() { scene.n_particles() } else { usize::MAX };
         let motion = if s.motion {
             let path = dir.join("motion_data.txt");
             let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
@@ -168,6 +171,7 @@ impl RunWriter {
             settings: s,
             steps: scene.steps,
             motion,
+            motion_ids: n > 1,
             stats,
             text: Vec::with_capacity(1 << 20),
             stats_text: Vec::with_capacity(1 << 16),
@@ -207,7 +211,14 @@ impl RunWriter {
         let s = &self.settings;
         if let Some(f) = self.motion.as_mut() {
             if step % s.motion_every == 0 || step == self.steps {
-                motion::push_rows(&mut self.text, step, time, &sim.world.particles, s.motion_velocities);
+                motion::push_rows(
+                    &mut self.text,
+                    step,
+                    time,
+                    &sim.world.particles,
+                    s.motion_velocities,
+                    self.motion_ids,
+                );
                 if self.text.len() > (1 << 20) {
                     f.write_all(&self.text).map_err(io("cannot write motion_data.txt".into()))?;
                     self.text.clear();

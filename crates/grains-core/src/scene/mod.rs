@@ -328,7 +328,9 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
     let outlets = create::check_outlets(ctx, &f.outlets)?;
     check_jkr_reach(ctx, &sim, &materials, &pairs, &particles, &pours)?;
     check_periodic(ctx, &sim, &particles, &pours)?;
-    let output = output::check_output(ctx, &f.output, particles.radius.len())?;
+    // Pours add particles later: count them as many for the output defaults.
+    let n_eff = if pours.is_empty() { particles.radius.len() } else { usize::MAX };
+    let output = output::check_output(ctx, &f.output, n_eff)?;
     let camera = output::check_camera(ctx, &f.camera)?;
     Ok(Scene {
         time_step: sim.time_step,
