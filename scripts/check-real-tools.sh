@@ -8,7 +8,7 @@ BIN=$(realpath "${1:-target/release/grains}")
 # What each program sees is read by the probes in scripts/realtools/probes/ (pv_probe.py under
 # pvbatch, blender_probe.py inside Blender, video_probe.sh around ffprobe): nothing outside the repository.
 fail=0
-for check in paraview blender video; do
+for check in paraview blender video examples; do
   echo "--- realtools/$check.sh ---"
   if bash "scripts/realtools/$check.sh" "$BIN"; then
     echo "--- $check: PASS ---"
