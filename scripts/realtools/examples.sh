@@ -22,11 +22,12 @@ command -v xvfb-run >/dev/null 2>&1 || fail "xvfb-run is not installed (apt-get 
 
 probe() { # probe INPUT OUT.json: pv_probe.py under pvbatch, retrying a crash of pvbatch under Xvfb
     local rc a
-    for a in 1 2 3; do
-        xvfb-run -a pvbatch "$PV_CHECK" "$1" >"$2" 2>"$2.err"
+    for a in 1 2 3 4 5; do
+        xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch "$PV_CHECK" "$1" >"$2" 2>"$2.err"
         rc=$?
         [ $rc -lt 128 ] && break
-        echo "  (pvbatch crashed, rc $rc, attempt $a of 3)" >&2
+        echo "  (pvbatch crashed, rc $rc, attempt $a of 5)" >&2
+        sleep $((2 * a))
     done
     [ $rc -eq 0 ] || { cat "$2"; tail -n 10 "$2.err"; fail "pv_probe.py $1 (rc $rc)"; }
 }

@@ -40,11 +40,12 @@ need xvfb-run "apt-get install xvfb xauth"
 # pvbatch under Xvfb crashes now and then): retry a crash (rc ≥ 128), not a script error.
 pvbatch_x() {
     local rc a
-    for a in 1 2 3; do
-        xvfb-run -a pvbatch "$@"
+    for a in 1 2 3 4 5; do
+        xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch "$@"
         rc=$?
         [ $rc -lt 128 ] && return $rc
-        echo "  (pvbatch crashed, rc $rc, attempt $a of 3)" >&2
+        echo "  (pvbatch crashed, rc $rc, attempt $a of 5)" >&2
+        sleep $((2 * a)) # let the last Xvfb go before the next display is picked
     done
     return $rc
 }
