@@ -39,10 +39,21 @@ impl CellGrid {
     /// Sort `pos` into cells of edge at least `cell` (m). The grid spans the particles' bounding box;
     /// cells are enlarged when the box would need more than ~2 cells per particle.
     pub fn build(&mut self, pos: &[V3], cell: f64) {
-        let n = pos.len();
+        self.build_where(pos, cell, None);
+    }
+
+    /// [`CellGrid::build`] over only the particles i with `include[i]` (all when `None`).
+    pub fn build_where(&mut self, pos: &[V3], cell: f64, include: Option<&[bool]>) {
+        let n = match include {
+            Some(m) => m.iter().filter(|&&b| b).count(),
+            None => pos.len(),
+        };
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
-        for p in pos {
+        for (i, p) in pos.iter().enumerate() {
+            if include.is_some_and(|m| !m[i]) {
+                continue;
+            }
             for k in 0..3 {
                 lo[k] = lo[k].min(p[k]);
                 hi[k] = hi[k].max(p[k]);
@@ -66,7 +77,7 @@ impl CellGrid {
         self.inv_cell = [1.0 / cell; 3];
         self.dims = dims;
         self.periodic = [false; 3];
-        self.fill(pos);
+        self.fill(pos, include);
     }
 
     /// Sort `pos` into cells of edge at least `cell` (m) over a box that is periodic along `axes`,
@@ -109,11 +120,11 @@ impl CellGrid {
         self.origin = V3::from_array(origin);
         self.periodic = axes;
         self.period = len.to_array();
-        self.fill(pos);
+        self.fill(pos, None);
     }
 
     /// Counting sort of `pos` into the cells set up by a build.
-    fn fill(&mut self, pos: &[V3]) {
+    fn fill(&mut self, pos: &[V3], include: Option<&[bool]>) {
         let n = pos.len();
         let dims = self.dims;
         let ncell = dims[0] * dims[1] * dims[2];
@@ -121,7 +132,11 @@ impl CellGrid {
         self.cell_start.resize(ncell + 1, 0);
         self.cell_of.clear();
         self.cell_of.reserve(n);
-        for p in pos {
+        for (i, p) in pos.iter().enumerate() {
+            if include.is_some_and(|m| !m[i]) {
+                self.cell_of.push(u32::MAX);
+                continue;
+            }
             let c = self.cell_index(self.coords(*p));
             self.cell_of.push(c as u32);
             self.cell_start[c + 1] += 1;
@@ -130,11 +145,14 @@ impl CellGrid {
             self.cell_start[c + 1] += self.cell_start[c];
         }
         self.items.clear();
-        self.items.resize(n, 0);
+        self.items.resize(self.cell_start[ncell] as usize, 0);
         // Fill with a running cursor per cell.
         self.cursor.clear();
         self.cursor.extend_from_slice(&self.cell_start[..ncell]);
         for (i, &c) in self.cell_of.iter().enumerate() {
+            if c == u32::MAX {
+                continue;
+            }
             let slot = &mut self.cursor[c as usize];
             self.items[*slot as usize] = i as u32;
             *slot += 1;
@@ -193,6 +211,26 @@ impl CellGrid {
                     for &j in &self.items[self.cell_start[ci] as usize..self.cell_start[ci + 1] as usize] {
                         f(j as usize, code);
                     }
+                }
+            }
+        }
+    }
+
+    /// Call `f(j)` for every particle j in the cells that overlap the cube of half-side `reach` (m)
+    /// around `p` (open grids only).
+    #[inline(always)]
+    pub fn for_each_in_reach(&self, p: V3, reach: f64, mut f: impl FnMut(usize)) {
+        if self.items.is_empty() {
+            return;
+        }
+        let (a, b) = (self.coords(p - V3::splat(reach)), self.coords(p + V3::splat(reach)));
+        for z in a[2]..=b[2] {
+            for y in a[1]..=b[1] {
+                let row = (z * self.dims[1] + y) * self.dims[0];
+                let s = self.cell_start[row + a[0]] as usize;
+                let e = self.cell_start[row + b[0] + 1] as usize;
+                for &j in &self.items[s..e] {
+                    f(j as usize);
                 }
             }
         }
@@ -272,6 +310,10 @@ pub struct NeighbourList {
     /// The 27 image offsets, m: image `c` of j is at x_j + shifts[c] (13 = no shift).
     pub shifts: [V3; 27],
     grid: CellGrid,
+    /// Size classes of a polydisperse open box: (largest radius of the class in m, its grid); empty
+    /// when one grid serves (radii within a factor 2, or a periodic box).
+    levels: Vec<(f64, CellGrid)>,
+    level_mask: Vec<Vec<bool>>,
     counts: Vec<u32>,
     new_start: Vec<u32>,
     cursor: Vec<u32>,
@@ -362,11 +404,39 @@ impl NeighbourList {
         let rmax = radius.iter().cloned().fold(0.0, f64::max);
         let skin = self.skin;
         let periodic = self.periodic;
-        match periodic {
-            Some((lo, len, axes)) => self.grid.build_periodic(pos, 2.0 * rmax + skin, lo, len, axes),
-            None => self.grid.build(pos, 2.0 * rmax + skin),
+        let rmin = radius.iter().cloned().fold(f64::INFINITY, f64::min);
+        // Radii spread over more than a factor 2: one grid per factor 2 of radius, each with cells of its
+        // own largest particle, so that a small particle does not scan cells sized for the largest.
+        let n_levels = if periodic.is_none() && rmin > 0.0 && rmax > 2.0 * rmin {
+            ((rmax / rmin).log2().ceil() as usize).clamp(2, 8)
+        } else {
+            1
+        };
+        self.levels.truncate(n_levels.min(self.levels.len()));
+        if n_levels > 1 {
+            let level_of = |r: f64| (((r / rmin).log2().floor().max(0.0)) as usize).min(n_levels - 1);
+            self.level_mask.resize(n_levels, Vec::new());
+            for m in self.level_mask.iter_mut() {
+                m.clear();
+                m.resize(n, false);
+            }
+            for (i, &r) in radius.iter().enumerate() {
+                self.level_mask[level_of(r)][i] = true;
+            }
+            self.levels.resize(n_levels, (0.0, CellGrid::default()));
+            for (k, (upper, grid)) in self.levels.iter_mut().enumerate() {
+                *upper = if k + 1 == n_levels { rmax } else { (rmin * 2f64.powi(k as i32 + 1)).min(rmax) };
+                grid.build_where(pos, 2.0 * *upper + skin, Some(&self.level_mask[k]));
+            }
+        } else {
+            self.levels.clear();
+            match periodic {
+                Some((lo, len, axes)) => self.grid.build_periodic(pos, 2.0 * rmax + skin, lo, len, axes),
+                None => self.grid.build(pos, 2.0 * rmax + skin),
+            }
         }
         let grid = &self.grid;
+        let levels = &self.levels;
         let shifts = &self.shifts;
         let is_pair = |i: usize, j: usize, code: u8| {
             let cut = radius[i] + radius[j] + skin;
@@ -381,17 +451,29 @@ impl NeighbourList {
                 grid.for_each_near(p, |j| f(j, 13));
             }
         }
+        // With size classes: every class's grid, as far as a partner of that class can reach.
+        #[inline(always)]
+        fn near_levels(levels: &[(f64, CellGrid)], p: V3, r: f64, skin: f64, mut f: impl FnMut(usize, u8)) {
+            for (upper, grid) in levels {
+                grid.for_each_in_reach(p, r + upper + skin, |j| f(j, 13));
+            }
+        }
         let is_periodic = periodic.is_some();
         // Pass 1: count partners per particle.
         self.counts.clear();
         self.counts.resize(n, 0);
         let count = |(i, c): (usize, &mut u32)| {
             let mut k = 0;
-            near_each(grid, is_periodic, pos[i], |j, code| {
+            let mut one = |j: usize, code: u8| {
                 if is_pair(i, j, code) {
                     k += 1
                 }
-            });
+            };
+            if levels.is_empty() {
+                near_each(grid, is_periodic, pos[i], one);
+            } else {
+                near_levels(levels, pos[i], radius[i], skin, &mut one);
+            }
             *c = k;
         };
         if parallel(n) {
@@ -424,12 +506,17 @@ impl NeighbourList {
             let mut k = 0;
             // Periodic: j and its image code packed as 32 j + code, so one sort orders both.
             let pack = if periodic.is_some() { 5 } else { 0 };
-            near_each(grid, is_periodic, pos[i], |j, code| {
+            let mut one = |j: usize, code: u8| {
                 if is_pair(i, j, code) {
                     row[k] = ((j as u32) << pack) | if pack > 0 { code as u32 } else { 0 };
                     k += 1;
                 }
-            });
+            };
+            if levels.is_empty() {
+                near_each(grid, is_periodic, pos[i], one);
+            } else {
+                near_levels(levels, pos[i], radius[i], skin, &mut one);
+            }
             row.sort_unstable();
             if has_old {
                 let (a, b) = (old_start[i] as usize, old_start[i + 1] as usize);
@@ -560,6 +647,34 @@ mod tests {
                     assert_eq!(list.second[k as usize] as usize, j);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn size_classes_give_the_all_pairs_list_for_a_10_to_1_mixture() {
+        // Expectation: the O(n²) search over all pairs; radii from 1 mm to 10 mm (4 size classes), and
+        // a few of 10 mm among many of 1 mm.
+        let mut rng = SplitMix64::new(5);
+        for spread in [true, false] {
+            let n = 3000;
+            let pos: Vec<V3> =
+                (0..n).map(|_| V3::new(rng.next_f64(), rng.next_f64(), 0.3 * rng.next_f64()) * 0.3).collect();
+            let radius: Vec<f64> = (0..n)
+                .map(|k| {
+                    if spread {
+                        0.001 + 0.009 * rng.next_f64()
+                    } else if k % 100 == 7 {
+                        0.01
+                    } else {
+                        0.001
+                    }
+                })
+                .collect();
+            let mut list = NeighbourList::new(0.0003);
+            list.build(&pos, &radius);
+            assert!(list.levels.len() >= 4, "{} size classes", list.levels.len());
+            let got: Vec<(u32, u32)> = list.first.iter().cloned().zip(list.second.iter().cloned()).collect();
+            assert_eq!(got, brute_pairs(&pos, &radius, 0.0003), "spread = {spread}");
         }
     }
 
