@@ -9,8 +9,8 @@
 //!   simulation time in seconds divided by `--speed`, so playback runs at simulation speed by default;
 //! - each plane wall as a square clipped to the region the particles visit, each finite wall (box,
 //!   cylinder, cone, disc, STL mesh) as its triangles (a double-sided mesh, normals left to the
-//!   importer). Walls are static, drawn where they are at t = 0: when the scene's walls move, the
-//!   export says so ([`SceneSummary::walls_note`]) and moving walls stand at their start position;
+//!   importer), drawn where they are at t = 0; a moving wall's node is keyed like a particle's, with
+//!   its rigid motion at each output time;
 //! - a perspective camera looking along −z at the x–y plane, framing that region, and a sun
 //!   (KHR_lights_punctual directional light).
 //!
@@ -218,6 +218,9 @@ pub struct SceneOptions {
     pub walls: Vec<WallShape>,
     /// Whether the scene's walls move (they are still drawn as in `walls`; the summary says so).
     pub walls_move: bool,
+    /// Per wall of `walls`: `None` when it stands still, else its rigid motion from its position in
+    /// `walls` at each of the track's frames: (translation m, rotation quaternion x, y, z, w).
+    pub wall_poses: Vec<Option<Vec<RigidKey>>>,
 }
 
 impl Default for SceneOptions {
@@ -230,8 +233,36 @@ impl Default for SceneOptions {
             camera: None,
             walls: Vec::new(),
             walls_move: false,
+            wall_poses: Vec::new(),
         }
     }
+}
+
+/// A rigid motion key: translation (m) and rotation quaternion (x, y, z, w).
+pub type RigidKey = ([f64; 3], [f64; 4]);
+
+/// For each wall drawn at t = 0 (the order of `Scene::wall_shapes`): `None` if it stands still, else
+/// its rigid motion since t = 0 at each of `times` (s): x(t) = R x(0) + t, as (t in m, R as x, y, z, w).
+pub fn wall_poses(scene: &grains_core::Scene, times: &[f64]) -> Vec<Option<Vec<RigidKey>>> {
+    scene
+        .walls
+        .iter()
+        .filter(|w| w.present(0.0))
+        .map(|w| {
+            w.moves().then(|| {
+                let p0 = w.pose_at(0.0).pose;
+                times
+                    .iter()
+                    .map(|&t| {
+                        let pt = w.pose_at(t).pose;
+                        let r = pt.rotation * p0.rotation.inverse();
+                        let tr = pt.translation - r * p0.translation;
+                        (tr.to_array(), [r.x, r.y, r.z, r.w])
+                    })
+                    .collect()
+            })
+        })
+        .collect()
 }
 
 /// Vertical field of view of the framing camera, rad (40°, as the tutorial's camera).
@@ -484,6 +515,19 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
         )));
     }
     let n = track.n_particles();
+    // Moving walls' keys (translation, rotation per frame), here so that they outlive the buffer.
+    let wall_keys: Vec<Option<(Vec<f32>, Vec<f32>)>> = opts
+        .wall_poses
+        .iter()
+        .map(|p| {
+            p.as_ref().filter(|p| p.len() == track.times.len()).map(|p| {
+                (
+                    p.iter().flat_map(|(t, _)| t.map(|x| x as f32)).collect(),
+                    p.iter().flat_map(|(_, q)| q.map(|x| x as f32)).collect(),
+                )
+            })
+        })
+        .collect();
     let mut bin = glb::Bin::new();
     let mut accessors: Vec<Value> = Vec::new();
     let mut add_accessor = |acc: Value| {
@@ -579,6 +623,31 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
         .bytes([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()).collect(), Some(glb::ELEMENT_ARRAY_BUFFER));
     let a_quad_idx = add_accessor(json!({"bufferView": quad_idx, "componentType": 5123, "count": 6, "type": "SCALAR"}));
     let mut n_walls = 0;
+    // A moving wall's node is keyed like a particle's: translation and rotation at the output times.
+    /// Key wall `k`'s node `node` like a particle's; its first pose, or `None` when it stands still.
+    #[allow(clippy::too_many_arguments)]
+    fn animate<'a>(
+        wall_keys: &'a [Option<(Vec<f32>, Vec<f32>)>],
+        k: usize,
+        node: usize,
+        nf: usize,
+        a_time: usize,
+        bin: &mut glb::Bin<'a>,
+        samplers: &mut Vec<Value>,
+        channels: &mut Vec<Value>,
+        accessors: &mut dyn FnMut(Value) -> usize,
+    ) -> Option<([f32; 3], [f32; 4])> {
+        let (tr, ro) = wall_keys.get(k)?.as_ref()?;
+        let vt = bin.f32s(tr, None);
+        let at = accessors(json!({"bufferView": vt, "componentType": 5126, "count": nf, "type": "VEC3"}));
+        let vr = bin.f32s(ro, None);
+        let ar = accessors(json!({"bufferView": vr, "componentType": 5126, "count": nf, "type": "VEC4"}));
+        samplers.push(json!({"input": a_time, "output": at, "interpolation": "LINEAR"}));
+        channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node, "path": "translation"}}));
+        samplers.push(json!({"input": a_time, "output": ar, "interpolation": "LINEAR"}));
+        channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node, "path": "rotation"}}));
+        Some(([tr[0], tr[1], tr[2]], [ro[0], ro[1], ro[2], ro[3]]))
+    }
     for (k, w) in opts.walls.iter().enumerate() {
         let (point, normal) = match w {
             WallShape::Plane { point, normal } => (point, normal),
@@ -608,7 +677,23 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
                 );
                 meshes.push(json!({"name": format!("wall_{k}"), "primitives": [{"attributes": {"POSITION": ap},
                     "indices": ai, "material": mesh_wall_material, "mode": 4}]}));
-                nodes.push(json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1}));
+                let node = nodes.len();
+                match animate(
+                    &wall_keys,
+                    k,
+                    node,
+                    nf,
+                    a_time,
+                    &mut bin,
+                    &mut samplers,
+                    &mut channels,
+                    &mut add_accessor,
+                ) {
+                    Some((t, r)) => nodes.push(
+                        json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1, "translation": t, "rotation": r}),
+                    ),
+                    None => nodes.push(json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1})),
+                }
                 n_walls += 1;
                 continue;
             }
@@ -623,10 +708,16 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
         let v = bin.bytes(vec3_bytes(&[nrm; 4]), Some(glb::ARRAY_BUFFER));
         let an = add_accessor(json!({"bufferView": v, "componentType": 5126, "count": 4, "type": "VEC3"}));
         meshes.push(json!({"name": format!("wall_{k}"), "primitives": [{"attributes": {"POSITION": ap, "NORMAL": an}, "indices": a_quad_idx, "material": wall_material, "mode": 4}]}));
-        nodes.push(json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1}));
+        let node = nodes.len();
+        match animate(&wall_keys, k, node, nf, a_time, &mut bin, &mut samplers, &mut channels, &mut add_accessor) {
+            Some((t, r)) => nodes
+                .push(json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1, "translation": t, "rotation": r})),
+            None => nodes.push(json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1})),
+        }
         n_walls += 1;
     }
-    let walls_note = (opts.walls_move && n_walls > 0)
+    let animated = opts.wall_poses.iter().filter(|p| p.is_some()).count();
+    let walls_note = (opts.walls_move && n_walls > 0 && animated == 0)
         .then(|| "the scene's walls move; they are drawn at their start position (t = 0 s)".to_string());
 
     // Camera and sun.
@@ -781,6 +872,7 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
         camera,
         walls: if args.no_walls { Vec::new() } else { run.walls() },
         walls_move: run.walls_move(),
+        wall_poses: if args.no_walls { Vec::new() } else { wall_poses(&run.scene, &track.times) },
     };
     let glb_path = out.join("scene.glb");
     let s = write_scene(&track, &opts, &glb_path)?;

@@ -476,3 +476,71 @@ fn mesh_walls_become_one_mesh_each_with_their_vertices_and_triangles() {
     assert_eq!(still.walls_note, None);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_moving_wall_is_keyed_at_every_frame_with_its_rigid_motion() {
+    // Expectation: a wall translated by (0, 0.01 k, 0) m and turned by 0.1 k rad about z at frame k
+    // gets translation and rotation channels on its node holding exactly those keys (f32), and no note.
+    let frames = synthetic_frames(2, 3);
+    let track = track_of(&frames);
+    let nf = track.times.len();
+    let sq = vec![[0.0, 0.5, 0.0], [1.0, 0.5, 0.0], [1.0, 0.5, 1.0], [0.0, 0.5, 1.0]];
+    let poses: Vec<([f64; 3], [f64; 4])> = (0..nf)
+        .map(|k| {
+            let a = 0.1 * k as f64;
+            ([0.0, 0.01 * k as f64, 0.0], [0.0, 0.0, (0.5 * a).sin(), (0.5 * a).cos()])
+        })
+        .collect();
+    let opts = SceneOptions {
+        walls: vec![WallShape::Mesh { vertices: sq, triangles: vec![[0, 1, 2], [0, 2, 3]] }],
+        walls_move: true,
+        wall_poses: vec![Some(poses.clone())],
+        ..SceneOptions::default()
+    };
+    let dir = temp("moving-wall");
+    let path = dir.join("scene.glb");
+    let summary = write_scene(&track, &opts, &path).unwrap();
+    assert!(summary.walls_note.is_none(), "{:?}", summary.walls_note);
+    let g = parse_glb(&std::fs::read(&path).unwrap());
+    let j = &g.json;
+    let wall = j["nodes"].as_array().unwrap().iter().position(|n| n["name"] == "wall_0").unwrap();
+    let anim = &j["animations"][0];
+    let keyed: Vec<&Value> =
+        anim["channels"].as_array().unwrap().iter().filter(|c| c["target"]["node"] == wall as u64).collect();
+    assert_eq!(keyed.len(), 2);
+    for c in keyed {
+        let s = &anim["samplers"][c["sampler"].as_u64().unwrap() as usize];
+        let out = g.floats(s["output"].as_u64().unwrap() as usize);
+        let want: Vec<f32> = match c["target"]["path"].as_str().unwrap() {
+            "translation" => poses.iter().flat_map(|(t, _)| t.map(|x| x as f32)).collect(),
+            _ => poses.iter().flat_map(|(_, q)| q.map(|x| x as f32)).collect(),
+        };
+        assert_eq!(out, want);
+    }
+}
+
+#[test]
+fn wall_poses_move_the_start_drawing_onto_the_drawing_at_each_time() {
+    // Expectation: the engine's own drawing of the wall at time t (Scene::wall_shapes_at) is the
+    // start drawing moved rigidly by the key, R x(0) + t, to rounding (1e-12 m).
+    let text = "[simulation]\ntime_step = 1e-4\nsteps = 10\n[[material]]\nname = \"m\"\ndensity = 1000\n\
+        normal_stiffness = 1e3\ntangential_stiffness = 1e3\nrestitution = 0.5\nsliding_friction = 0.5\n\
+        [[wall]]\nshape = \"cylinder\"\ncenter = [0.1, 0, 0]\nradius = 0.05\nlength = 0.1\ncaps = \"both\"\n\
+        [[wall.motion]]\ntype = \"rotate\"\naxis = [1, 0, 1]\npivot = [0, 0.2, 0]\nangular_velocity = 3\n\
+        [[wall.motion]]\ntype = \"oscillate\"\namplitude = 0.01\nfrequency = 2\ndirection = [0, 1, 0]\nstart = 0.05\n\
+        [[particle]]\nradius = 0.005\nposition = [0.1, 0, 0]\n";
+    let scene = grains_core::Scene::parse(text, "t.toml").unwrap();
+    let times = [0.0, 0.07, 0.3];
+    let poses = wall_poses(&scene, &times);
+    let keys = poses[0].as_ref().expect("the wall moves");
+    let WallShape::Mesh { vertices: v0, .. } = &scene.wall_shapes_at(0.0)[0] else { panic!("a mesh") };
+    for (k, &t) in times.iter().enumerate() {
+        let WallShape::Mesh { vertices: vt, .. } = &scene.wall_shapes_at(t)[0] else { panic!("a mesh") };
+        let (tr, q) = keys[k];
+        let r = glam::DQuat::from_xyzw(q[0], q[1], q[2], q[3]);
+        for (a, b) in v0.iter().zip(vt) {
+            let moved = r * glam::DVec3::from(*a) + glam::DVec3::from(tr);
+            assert!((moved - glam::DVec3::from(*b)).length() < 1e-12, "t = {t}: {moved} vs {b:?}");
+        }
+    }
+}
