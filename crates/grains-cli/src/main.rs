@@ -136,7 +136,7 @@ fn run(a: &RunArgs) -> ExitCode {
                 s.steps,
                 s.particles,
                 if s.particles == 1 { "" } else { "s" },
-                s.final_time,
+                grains_core::output::display_seconds(s.final_time),
                 s.wall_seconds,
                 s.steps_per_second,
                 dir.display()

@@ -118,7 +118,7 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
         summary.particles,
         summary.steps,
         scene.steps,
-        summary.final_time,
+        crate::output::display_seconds(summary.final_time),
         summary.wall_seconds,
         summary.steps_per_second,
         summary.neighbour_builds,

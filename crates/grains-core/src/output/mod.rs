@@ -16,3 +16,25 @@ pub mod motion;
 pub mod pyfloat;
 pub mod run_dir;
 pub mod vtp;
+
+/// A time (s) for people to read: rounded to 12 significant digits, so that 30000 × 1e-5 prints as
+/// `0.3`, not `0.30000000000000004` (files keep the exact value).
+pub fn display_seconds(t: f64) -> String {
+    if !t.is_finite() || t == 0.0 {
+        return format!("{t}");
+    }
+    let rounded: f64 = format!("{t:.11e}").parse().unwrap_or(t);
+    format!("{rounded}")
+}
+
+#[cfg(test)]
+mod display_tests {
+    #[test]
+    fn times_for_people_drop_the_float_noise_and_keep_the_digits() {
+        // Expectation: the decimal numbers a user set (Δt × steps) and 12 digits of anything else.
+        assert_eq!(super::display_seconds(30000.0 * 1e-5), "0.3");
+        assert_eq!(super::display_seconds(2.0 * 2e-6), "0.000004");
+        assert_eq!(super::display_seconds(1.0 / 3.0), "0.333333333333");
+        assert_eq!(super::display_seconds(0.0), "0");
+    }
+}
