@@ -1181,23 +1181,25 @@ fn wall_entry(
         let overlap = r - (x - p).dot(n_w);
         let bonded = jkr && slots.aux.get(k).is_some_and(|a| a.bonded);
         if overlap > 0.0 || (bonded && jkr_holds(overlap, r, params)) {
-            wall_contact(c, law, i, w, k, n_w, overlap, slots, acc);
+            wall_contact(c, law, i, w, params, k, n_w, overlap, slots, acc);
         } else if slots.normal[k] != V3::ZERO {
             free_slot(slots, k);
         }
         return;
     }
-    *acc = finite_wall_entry(c, law, i, w, range, slots, std::mem::replace(acc, WallAcc::ZERO));
+    *acc = finite_wall_entry(c, law, i, w, params, range, slots, std::mem::replace(acc, WallAcc::ZERO));
 }
 
 /// [`wall_entry`] for a finite wall, out of line: its working memory is per thread, and keeping it out of
 /// the plane path lets the sums of the common case stay in registers.
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 fn finite_wall_entry(
     c: &GatherCtx,
     law: ContactLaw,
     i: usize,
     w: usize,
+    params: &crate::world::PairParams,
     range: std::ops::Range<usize>,
     slots: &mut SlotsMut,
     mut acc: WallAcc,
@@ -1206,7 +1208,6 @@ fn finite_wall_entry(
     let now = &c.wall_now[w];
     let (x, r) = (s.pos[i], s.rad[i]);
     let jkr = law.cohesion == CohesionModel::Jkr;
-    let params = s.table.get(s.mat[i], c.wall_material[w]);
     let acc_ref = &mut acc;
     WALL_SCRATCH.with(|cell| {
         let acc = acc_ref;
@@ -1243,7 +1244,7 @@ fn finite_wall_entry(
             let bonded = jkr && slots.aux.get(k).is_some_and(|a| a.bonded) && best.is_some();
             if overlap > 0.0 || (bonded && jkr_holds(overlap, r, params)) {
                 used[q] = true;
-                wall_contact(c, law, i, w, k, sc.normal, overlap, slots, acc);
+                wall_contact(c, law, i, w, params, k, sc.normal, overlap, slots, acc);
             }
         }
         for (q, &u) in used.iter().enumerate().take(n_slots) {
@@ -1264,6 +1265,7 @@ fn wall_contact(
     law: ContactLaw,
     i: usize,
     w: usize,
+    params: &crate::world::PairParams,
     k: usize,
     n_w: V3,
     overlap: f64,
@@ -1298,7 +1300,7 @@ fn wall_contact(
         },
         radius_i: r,
         radius_j: f64::INFINITY,
-        params: s.table.get(s.mat[i], c.wall_material[w]),
+        params,
     };
     let aux = aux_slot(law, slots.aux, k);
     let res = match aux {
