@@ -8,6 +8,7 @@
 
 pub mod contact;
 pub mod error;
+pub mod faces;
 pub mod frame;
 pub mod geometry;
 pub mod integrate;

@@ -2,6 +2,7 @@
 //! ParaView and Blender export. Every command works on the folder `grains run` wrote.
 
 pub mod error;
+pub mod field;
 pub mod frames;
 pub mod gltf;
 pub mod paraview;
@@ -10,4 +11,5 @@ pub mod render;
 pub mod repose;
 
 pub use error::PostError;
+pub use field::{ColorField, RunSurvey};
 pub use frames::RunDir;

@@ -221,11 +221,12 @@ impl VtpEncoder {
         self.encode(&arrays, piece, Some("velocity"), compress, buf);
     }
 
-    /// Fill `buf` with a `.vtp` file of the walls: each plane as one quad (see [`wall_quad`])
-    /// sized to the box `lo..hi` (m), each mesh wall as its triangles (m); the cell array `wall`
-    /// (Int32) gives each polygon's wall index in `walls`. Triangles naming a vertex the mesh
-    /// does not have are left out.
+    /// Fill `buf` with a `.vtp` file of the walls: each plane as one polygon, its face cut by the
+    /// other planes and the region `lo..hi` (m, see [`crate::faces::plane_faces`]), each mesh wall
+    /// as its triangles (m); the cell array `wall` (Int32) gives each polygon's wall index in
+    /// `walls`. Triangles naming a vertex the mesh does not have are left out.
     pub fn encode_walls(&mut self, walls: &[WallShape], lo: [f64; 3], hi: [f64; 3], buf: &mut Vec<u8>) {
+        let faces = crate::faces::plane_faces(walls, lo, hi);
         let mut pts: Vec<[f64; 3]> = Vec::with_capacity(4 * walls.len());
         let mut conn: Vec<u64> = Vec::with_capacity(4 * walls.len());
         let mut offsets: Vec<u64> = Vec::with_capacity(walls.len());
@@ -233,11 +234,14 @@ impl VtpEncoder {
         for (k, w) in walls.iter().enumerate() {
             let base = pts.len() as u64;
             match w {
-                WallShape::Plane { point, normal } => {
-                    pts.extend(wall_quad(*point, *normal, lo, hi));
-                    conn.extend(base..base + 4);
-                    offsets.push(conn.len() as u64);
-                    owner.push(k as u32);
+                WallShape::Plane { .. } => {
+                    let face = faces[k].as_deref().unwrap_or(&[]);
+                    if face.len() >= 3 {
+                        pts.extend_from_slice(face);
+                        conn.extend(base..base + face.len() as u64);
+                        offsets.push(conn.len() as u64);
+                        owner.push(k as u32);
+                    }
                 }
                 WallShape::Mesh { vertices, triangles } => {
                     pts.extend_from_slice(vertices);
@@ -457,54 +461,7 @@ pub fn write_particles_vtp(path: &Path, frame: &Frame, compress: bool) -> io::Re
     })
 }
 
-/// The four corners of the finite quad drawn for the plane through `point` (m) with `normal`:
-/// the rectangle, in the plane, that covers the projection of the box `lo..hi` (m) onto it.
-///
-/// The in-plane axes are `u` (the coordinate axis least aligned with the normal, made
-/// orthogonal to it) and `v = n × u`, so a plane normal to a coordinate axis gives exactly the
-/// box's face (the floor `y = 0` in `[0,1]³` gives corners at x, z ∈ {0, 1}), and a tilted plane
-/// gives a rectangle that contains its true section of the box. Unlike the true section (a 3- to
-/// 6-gon), it exists even when the plane misses the box, e.g. a floor below particles still
-/// falling. Corners are counter-clockwise seen from the side the normal points to.
-pub fn wall_quad(point: [f64; 3], normal: [f64; 3], lo: [f64; 3], hi: [f64; 3]) -> [[f64; 3]; 4] {
-    let len = dot(normal, normal).sqrt();
-    if !len.is_finite() || len <= 0.0 {
-        return [point; 4];
-    }
-    let n = normal.map(|x| x / len);
-    let k = (0..3).min_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs())).unwrap_or(0);
-    let mut a = [0.0; 3];
-    a[k] = 1.0;
-    let an = dot(a, n);
-    let u0 = [a[0] - an * n[0], a[1] - an * n[1], a[2] - an * n[2]];
-    let ul = dot(u0, u0).sqrt();
-    let u = u0.map(|x| x / ul);
-    let v = cross(n, u);
-    let (mut s0, mut s1, mut t0, mut t1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-    for c in 0..8 {
-        let corner = [
-            if c & 1 == 0 { lo[0] } else { hi[0] },
-            if c & 2 == 0 { lo[1] } else { hi[1] },
-            if c & 4 == 0 { lo[2] } else { hi[2] },
-        ];
-        let d = [corner[0] - point[0], corner[1] - point[1], corner[2] - point[2]];
-        let (s, t) = (dot(d, u), dot(d, v));
-        s0 = s0.min(s);
-        s1 = s1.max(s);
-        t0 = t0.min(t);
-        t1 = t1.max(t);
-    }
-    let at = |s: f64, t: f64| [0, 1, 2].map(|i| point[i] + s * u[i] + t * v[i]);
-    [at(s0, t0), at(s1, t0), at(s1, t1), at(s0, t1)]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
+pub use crate::faces::wall_quad;
 
 /// Fill `buf` with a `.vtp` file of the walls: each plane one quad polygon ([`wall_quad`]) sized
 /// to the box `lo..hi` (m), each mesh wall its triangles (vertices in m), and a cell array `wall`
@@ -1301,7 +1258,7 @@ mod tests {
         // Counter-clockwise seen from +y: (q1 − q0) × (q2 − q1) points along +y.
         let e1 = [q[1][0] - q[0][0], q[1][1] - q[0][1], q[1][2] - q[0][2]];
         let e2 = [q[2][0] - q[1][0], q[2][1] - q[1][1], q[2][2] - q[1][2]];
-        assert!(cross(e1, e2)[1] > 0.99);
+        assert!(e1[2] * e2[0] - e1[0] * e2[2] > 0.99);
     }
 
     /// A plane x + y = 1 (normal (1,1,0)/√2) over [0,1]³: every corner lies on the plane, and
