@@ -10,6 +10,41 @@ use crate::PostError;
 use grains_core::Frame;
 use rayon::prelude::*;
 
+/// Runs of at most this many particles (the tutorial's one ball) keep the tutorial's pictures:
+/// a side view along −z and the textured ball. Larger runs get the many-particle defaults: an
+/// oblique three-quarter view with the front walls left out, and colour by speed.
+pub const SMALL_RUN: usize = 10;
+
+/// Whether a run with at most `max_particles` particles in a frame gets the many-particle
+/// defaults (see [`SMALL_RUN`]).
+pub fn many_particles(max_particles: usize) -> bool {
+    max_particles > SMALL_RUN
+}
+
+/// The three-quarter view's direction from the scene's centre to the camera (unit vector) for
+/// the `up` direction (against gravity): 30° above the horizontal, from 35° off the +z side
+/// towards +x (for y up; for z up the horizontal axes are x and −y, so the camera stands on the
+/// −y side). Every tool uses this one direction, so the pictures agree.
+pub fn three_quarter_direction(up: [f64; 3]) -> [f64; 3] {
+    let l = (up[0] * up[0] + up[1] * up[1] + up[2] * up[2]).sqrt();
+    let u = if l.is_finite() && l > 0.0 { up.map(|x| x / l) } else { [0.0, 1.0, 0.0] };
+    // "Front": the coordinate axis least aligned with up among z, then −y, then x.
+    let candidates = [[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]];
+    let f = candidates
+        .into_iter()
+        .find(|c| (c[0] * u[0] + c[1] * u[1] + c[2] * u[2]).abs() < 0.7)
+        .unwrap_or([1.0, 0.0, 0.0]);
+    let fd = f[0] * u[0] + f[1] * u[1] + f[2] * u[2];
+    let front = [f[0] - fd * u[0], f[1] - fd * u[1], f[2] - fd * u[2]];
+    let fl = (front[0] * front[0] + front[1] * front[1] + front[2] * front[2]).sqrt();
+    let front = front.map(|x| x / fl);
+    // side = up × front (for y up and front +z: +x).
+    let side =
+        [u[1] * front[2] - u[2] * front[1], u[2] * front[0] - u[0] * front[2], u[0] * front[1] - u[1] * front[0]];
+    let (el, az) = (30f64.to_radians(), 35f64.to_radians());
+    [0, 1, 2].map(|k| el.cos() * (az.cos() * front[k] + az.sin() * side[k]) + el.sin() * u[k])
+}
+
 /// A per-particle quantity to colour by.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum ColorField {
@@ -280,5 +315,19 @@ mod tests {
             assert_eq!(field.value(&f, 0), w, "{}", field.name());
         }
         assert_eq!(ColorField::ALL.map(|c| c.index()), [0, 1, 2, 3, 4, 5, 6]);
+    }
+
+    #[test]
+    fn three_quarter_view_is_30_degrees_up_and_35_degrees_round() {
+        let d = three_quarter_direction([0.0, 9.81, 0.0]);
+        let (el, az) = (30f64.to_radians(), 35f64.to_radians());
+        let want = [el.cos() * az.sin(), el.sin(), el.cos() * az.cos()];
+        for k in 0..3 {
+            assert!((d[k] - want[k]).abs() < 1e-12, "{d:?} want {want:?}");
+        }
+        // z up: 30° above the x–y plane, on the −y side.
+        let d = three_quarter_direction([0.0, 0.0, 1.0]);
+        assert!((d[2] - 0.5).abs() < 1e-12 && d[1] < 0.0, "{d:?}");
+        assert!(!many_particles(1) && many_particles(11));
     }
 }
