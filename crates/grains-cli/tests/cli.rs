@@ -146,13 +146,15 @@ fn grains_run_without_a_file_runs_the_tutorial_and_writes_its_files() {
     assert_eq!(files[299]["name"], "ptcl_0299.vtk");
     assert!((files[299]["time"].as_f64().unwrap() - 0.299).abs() < 1e-12);
     let first = std::fs::read_to_string(t.join("output/ptcl_0000.vtk")).unwrap();
+    // formats.md's layout, with double precision declared: ParaView reads "float" data as 32-bit
+    // and puts positions 2e-9 m off (issue 8); the values are written to full precision.
     for needle in [
         "# vtk DataFile Version 3.0",
-        "POINTS 1 float",
+        "POINTS 1 double",
         "VERTICES 1 2",
-        "VECTORS trans_velocity float",
-        "VECTORS rot_velocity float",
-        "SCALARS radius float 1",
+        "VECTORS trans_velocity double",
+        "VECTORS rot_velocity double",
+        "SCALARS radius double 1",
         "LOOKUP_TABLE default",
     ] {
         assert!(first.contains(needle), "{needle} missing");

@@ -41,6 +41,53 @@ impl Frame {
     }
 }
 
+/// The contact network at one output step: one entry per touching particle pair, flat arrays of
+/// equal length (the `contacts/contacts_NNNN.vtp` series).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ContactFrame {
+    /// Time step number of this frame.
+    pub step: u64,
+    /// Simulation time of this frame, s.
+    pub time: f64,
+    /// Ids of the two particles (i, j) of each contact.
+    pub ids: Vec<[u64; 2]>,
+    /// Centre of i and centre of j (the image of j next to i in a periodic box), m.
+    pub ends: Vec<[[f64; 3]; 2]>,
+    /// Normal force, signed: > 0 pushes the particles apart, < 0 is cohesion pulling, N.
+    pub normal_force: Vec<f64>,
+    /// Magnitude of the tangential (friction) force, N.
+    pub tangential_force: Vec<f64>,
+    /// Total contact force on i from j, N.
+    pub force: Vec<[f64; 3]>,
+    /// Overlap r_i + r_j − |x_i − x_j|, m (negative for a stretched cohesive bond).
+    pub overlap: Vec<f64>,
+    /// 1 where the tangential force is at the Coulomb limit μ·F_n (the contact slides), else 0.
+    pub sliding: Vec<u32>,
+}
+
+impl ContactFrame {
+    /// Number of contacts.
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// True when no pair touches.
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// Empty every array (keeping their buffers).
+    pub fn clear(&mut self) {
+        self.ids.clear();
+        self.ends.clear();
+        self.normal_force.clear();
+        self.tangential_force.clear();
+        self.force.clear();
+        self.overlap.clear();
+        self.sliding.clear();
+    }
+}
+
 /// A wall as the post-processing tools see it.
 #[derive(Debug, Clone, PartialEq)]
 pub enum WallShape {

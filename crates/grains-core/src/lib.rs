@@ -23,7 +23,7 @@ pub mod wall_slots;
 pub mod world;
 
 pub use error::{PhysicsError, RunError};
-pub use frame::{Frame, WallShape};
+pub use frame::{ContactFrame, Frame, WallShape};
 pub use scene::{Scene, SceneError};
 pub use sim::Simulation;
 

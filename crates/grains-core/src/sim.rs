@@ -2,7 +2,7 @@
 
 use crate::contact::{jkr_holds, resolve, Aux, CohesionModel, ContactInput, ContactLaw, NormalModel, RollingModel};
 use crate::error::PhysicsError;
-use crate::frame::Frame;
+use crate::frame::{ContactFrame, Frame};
 use crate::geometry::{Scratch, SurfaceContact};
 use crate::integrate::{drift, kick, kick_drift, pin_fixed};
 use crate::math::{quat_to_wxyz, V3};
@@ -745,6 +745,44 @@ impl Simulation {
         frame.n_contacts.clone_from(&p.n_contacts);
         frame.material.clear();
         frame.material.extend_from_slice(&p.material);
+    }
+}
+
+impl Simulation {
+    /// Copy the contact network of the last force evaluation into `out` (reusing its buffers):
+    /// every touching particle pair in list order, with its normal and tangential force, overlap
+    /// and whether it slides (tangential force within 10⁻⁶ of μ·|F_n|, physics.md "Coulomb
+    /// limit"). Particle–wall contacts are not part of the network.
+    pub fn fill_contacts(&self, out: &mut ContactFrame) {
+        out.clear();
+        out.step = self.step;
+        out.time = self.time();
+        let p = &self.world.particles;
+        let l = &self.list;
+        for k in 0..self.pair_overlap.len().min(l.first.len()) {
+            let ov = self.pair_overlap[k];
+            if ov == 0.0 {
+                continue;
+            }
+            let (i, j) = (l.first[k] as usize, l.second[k] as usize);
+            let (xi, mut xj) = (p.position[i], p.position[j]);
+            if let Some(&c) = l.shift.get(k) {
+                xj += l.shifts[c as usize];
+            }
+            let f = self.pair_force.get(k).copied().unwrap_or(V3::ZERO);
+            let n = (xi - xj).normalize_or_zero();
+            let fn_ = f.dot(n);
+            let ft = (f - fn_ * n).length();
+            let mu = self.world.table.get(p.material[i], p.material[j]).sliding_friction;
+            let limit = mu * fn_.abs();
+            out.ids.push([p.id[i], p.id[j]]);
+            out.ends.push([xi.to_array(), xj.to_array()]);
+            out.normal_force.push(fn_);
+            out.tangential_force.push(ft);
+            out.force.push(f.to_array());
+            out.overlap.push(ov);
+            out.sliding.push(u32::from(ft > 0.0 && ft >= limit * (1.0 - 1e-6)));
+        }
     }
 }
 

@@ -12,7 +12,7 @@ pub fn encode(out: &mut Vec<u8>, frame_index: usize, step: u64, time: f64, p: &P
     let n = p.len();
     let _ = write!(
         out,
-        "# vtk DataFile Version 3.0\ngrains frame {frame_index}, step {step}, time {time} s\nASCII\nDATASET POLYDATA\nPOINTS {n} float\n"
+        "# vtk DataFile Version 3.0\ngrains frame {frame_index}, step {step}, time {time} s\nASCII\nDATASET POLYDATA\nPOINTS {n} double\n"
     );
     let vec3 = |out: &mut Vec<u8>, v: &[crate::math::V3]| {
         for x in v {
@@ -29,11 +29,11 @@ pub fn encode(out: &mut Vec<u8>, frame_index: usize, step: u64, time: f64, p: &P
     for i in 0..n {
         let _ = writeln!(out, "1 {i}");
     }
-    let _ = write!(out, "POINT_DATA {n}\nVECTORS trans_velocity float\n");
+    let _ = write!(out, "POINT_DATA {n}\nVECTORS trans_velocity double\n");
     vec3(out, &p.velocity);
-    out.extend_from_slice(b"VECTORS rot_velocity float\n");
+    out.extend_from_slice(b"VECTORS rot_velocity double\n");
     vec3(out, &p.angular_velocity);
-    out.extend_from_slice(b"SCALARS radius float 1\nLOOKUP_TABLE default\n");
+    out.extend_from_slice(b"SCALARS radius double 1\nLOOKUP_TABLE default\n");
     for &r in &p.radius {
         pyfloat::push(out, r);
         out.push(b'\n');

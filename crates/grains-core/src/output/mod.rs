@@ -2,9 +2,13 @@
 //!
 //! Run folder layout (`grains run SCENE --out DIR`):
 //! - `motion_data.txt` — the tutorial's motion file (`step,time,radius,x,y,z,rx,ry,rz`, plus `id`).
-//! - `output/ptcl_NNNN.vtk` + `output/ptcl.vtk.series` — legacy ASCII VTK frames with real times.
+//! - `output/ptcl_NNNN.vtk` + `output/ptcl.vtk.series` — legacy ASCII VTK frames with real times
+//!   (formats.md's layout, declared `double` so readers keep every digit written).
 //! - `particles/particles_NNNN.vtp` + `particles.pvd` — binary VTK XML frames (all per-particle data).
-//! - `walls/walls_NNNN.vtp` + `walls.pvd` — the walls as finite quads around the particles.
+//! - `walls/walls_NNNN.vtp` (or one `walls_still.vtp`) + `walls.pvd` — the walls as drawn: planes as
+//!   the container's finite faces ([`crate::faces`]), finite walls as their triangles.
+//! - `contacts/contacts_NNNN.vtp` + `contacts.pvd` (with `[output] contacts = true`) — the contact
+//!   network: a line between the centres of each touching pair, with its forces, overlap and sliding.
 //! - `stats.csv` — per-step statistics (energies, speeds, contacts).
 //! - `scene.toml` — a copy of the scene; `run.log` — version, wall time, steps/s.
 //!

@@ -82,6 +82,9 @@ pub struct RunWriter {
     vtk_entries: Vec<(f64, String)>,
     vtp_entries: Vec<(f64, String)>,
     wall_entries: Vec<(f64, String)>,
+    /// The contact network of the frame being written, and the series of its files.
+    contacts: crate::frame::ContactFrame,
+    contact_entries: Vec<(f64, String)>,
     /// The scene's walls (drawn at each frame's time when they move).
     scene_walls: Scene,
     walls_move: bool,
@@ -133,7 +136,10 @@ impl RunWriter {
             remove_stale(&o, "ptcl_", ".vtk");
         }
         if s.vtp {
-            for sub in ["particles", "walls"] {
+            for sub in ["particles", "walls", "contacts"] {
+                if sub == "contacts" && !s.contacts {
+                    continue;
+                }
                 let o = dir.join(sub);
                 std::fs::create_dir_all(&o).map_err(io(format!("cannot create {}", o.display())))?;
                 remove_stale(&o, sub, ".vtp");
@@ -180,6 +186,8 @@ impl RunWriter {
             vtk_entries: Vec::new(),
             vtp_entries: Vec::new(),
             wall_entries: Vec::new(),
+            contacts: Default::default(),
+            contact_entries: Vec::new(),
             scene_walls: Scene { particles: Default::default(), source_text: String::new(), ..scene.clone() },
             walls_move: scene.walls_move(),
             wall_region: None,
@@ -301,6 +309,14 @@ impl RunWriter {
             vtp::encode_particles_vtp(&self.frame, self.settings.vtp_compress, &mut buf);
             self.files.send(self.dir.join("particles").join(&name), buf)?;
             self.vtp_entries.push((time, format!("particles/{name}")));
+            if self.settings.contacts {
+                sim.fill_contacts(&mut self.contacts);
+                let cname = format!("contacts_{k:04}.vtp");
+                let mut buf = self.files.buffer();
+                vtp::encode_contacts_vtp(&self.contacts, self.settings.vtp_compress, &mut buf);
+                self.files.send(self.dir.join("contacts").join(&cname), buf)?;
+                self.contact_entries.push((time, format!("contacts/{cname}")));
+            }
             if !self.scene_walls.walls.is_empty() {
                 // Planes are drawn over the region the particles have occupied so far (grown by a
                 // quarter), so the floor stays put; still walls share one file, rewritten only when that
@@ -349,6 +365,10 @@ impl RunWriter {
             if !self.wall_entries.is_empty() {
                 let path = self.dir.join("walls.pvd");
                 vtp::write_pvd(&path, &self.wall_entries).map_err(io(format!("cannot write {}", path.display())))?;
+            }
+            if self.settings.contacts {
+                let path = self.dir.join("contacts.pvd");
+                vtp::write_pvd(&path, &self.contact_entries).map_err(io(format!("cannot write {}", path.display())))?;
             }
         }
         Ok(())

@@ -24,7 +24,7 @@
 //! zlib-compressed appended data, UInt32 or UInt64 headers, any integer or float type); anything
 //! else is refused with a [`VtpError`] that says what was found, never a panic.
 
-use crate::frame::{Frame, WallShape};
+use crate::frame::{ContactFrame, Frame, WallShape};
 use crate::output::atomic::write_atomic;
 use flate2::{Compress, Compression, Decompress, FlushCompress, FlushDecompress, Status};
 use std::cell::RefCell;
@@ -91,6 +91,7 @@ enum Section {
     CellData,
     Points,
     Verts,
+    Lines,
     Polys,
 }
 
@@ -200,6 +201,9 @@ pub struct VtpEncoder {
     /// Offset of each array's block in the appended section.
     offsets: Vec<u64>,
     compressor: Option<Compress>,
+    /// The contact network's id columns.
+    ids_i: Vec<u64>,
+    ids_j: Vec<u64>,
 }
 
 impl Default for VtpEncoder {
@@ -211,7 +215,15 @@ impl Default for VtpEncoder {
 impl VtpEncoder {
     /// An encoder compressing at zlib `level` (0–9; values above 9 are taken as 9).
     pub fn with_level(level: u32) -> VtpEncoder {
-        VtpEncoder { level: level.min(9), raw: Vec::new(), packed: Vec::new(), offsets: Vec::new(), compressor: None }
+        VtpEncoder {
+            level: level.min(9),
+            raw: Vec::new(),
+            packed: Vec::new(),
+            offsets: Vec::new(),
+            compressor: None,
+            ids_i: Vec::new(),
+            ids_j: Vec::new(),
+        }
     }
 
     /// Fill `buf` with a complete `.vtp` file for `frame` (see the module docs).
@@ -269,6 +281,49 @@ impl VtpEncoder {
             a(Section::Polys, "offsets", "Int64", offsets.len(), Src::Id(&offsets)),
         ];
         self.encode(&arrays, PieceKind::Polys { points: pts.len(), polys: offsets.len() }, None, false, buf);
+    }
+
+    /// Fill `buf` with a `.vtp` file of the contact network `c` (zlib-compressed when
+    /// `compress`): two points per contact (the centres of i and j, m) joined by one line cell;
+    /// cell arrays `normal_force` (N, > 0 repulsive), `tangential_force` (N), `force` (N, on i
+    /// from j), `overlap` (m), `sliding` (Int32, 0 or 1), `id_i` and `id_j` (Int64); field data
+    /// `TimeValue` (s) and `step`.
+    pub fn encode_contacts(&mut self, c: &ContactFrame, compress: bool, buf: &mut Vec<u8>) {
+        // The id columns live in the encoder between calls, so no frame allocates them anew.
+        let (mut ids_i, mut ids_j) = (std::mem::take(&mut self.ids_i), std::mem::take(&mut self.ids_j));
+        ids_i.clear();
+        ids_i.extend(c.ids.iter().map(|p| p[0]));
+        ids_j.clear();
+        ids_j.extend(c.ids.iter().map(|p| p[1]));
+        let n = c.len();
+        let ends: &[[f64; 3]] = c.ends.as_flattened();
+        let a = |section, name, vtk_type, components, src| ArrayDesc {
+            section,
+            name,
+            vtk_type,
+            components,
+            tuples: n,
+            component_names: &[],
+            src,
+        };
+        use Section::*;
+        let arrays = vec![
+            ArrayDesc { tuples: 1, ..a(Field, "TimeValue", "Float64", 1, Src::F1(std::slice::from_ref(&c.time))) },
+            ArrayDesc { tuples: 1, ..a(Field, "step", "Int64", 1, Src::Id(std::slice::from_ref(&c.step))) },
+            a(CellData, "normal_force", "Float64", 1, Src::F1(&c.normal_force)),
+            a(CellData, "tangential_force", "Float64", 1, Src::F1(&c.tangential_force)),
+            a(CellData, "force", "Float64", 3, Src::F3(&c.force)),
+            a(CellData, "overlap", "Float64", 1, Src::F1(&c.overlap)),
+            a(CellData, "sliding", "Int32", 1, Src::I32(&c.sliding)),
+            a(CellData, "id_i", "Int64", 1, Src::Id(&ids_i)),
+            a(CellData, "id_j", "Int64", 1, Src::Id(&ids_j)),
+            ArrayDesc { tuples: 2 * n, ..a(Points, "Points", "Float64", 3, Src::F3(ends)) },
+            ArrayDesc { tuples: 2 * n, ..a(Lines, "connectivity", "Int64", 1, Src::Iota) },
+            a(Lines, "offsets", "Int64", 1, Src::Steps(2)),
+        ];
+        self.encode(&arrays, PieceKind::Lines { points: 2 * n, lines: n }, None, compress, buf);
+        drop(arrays);
+        (self.ids_i, self.ids_j) = (ids_i, ids_j);
     }
 
     fn encode(
@@ -349,6 +404,7 @@ fn compress_blocks(c: &mut Compress, raw: &[u8], out: &mut Vec<u8>) {
 #[derive(Clone, Copy)]
 enum PieceKind {
     Verts { points: usize },
+    Lines { points: usize, lines: usize },
     Polys { points: usize, polys: usize },
 }
 
@@ -396,14 +452,15 @@ fn write_header(
         section(buf, Section::Field, "      ");
         w(buf, format_args!("    </FieldData>\n"));
     }
-    let (points, verts, polys) = match piece {
-        PieceKind::Verts { points } => (points, points, 0),
-        PieceKind::Polys { points, polys } => (points, 0, polys),
+    let (points, verts, lines, polys) = match piece {
+        PieceKind::Verts { points } => (points, points, 0, 0),
+        PieceKind::Lines { points, lines } => (points, 0, lines, 0),
+        PieceKind::Polys { points, polys } => (points, 0, 0, polys),
     };
     w(
         buf,
         format_args!(
-            "    <Piece NumberOfPoints=\"{points}\" NumberOfVerts=\"{verts}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"{polys}\">\n"
+            "    <Piece NumberOfPoints=\"{points}\" NumberOfVerts=\"{verts}\" NumberOfLines=\"{lines}\" NumberOfStrips=\"0\" NumberOfPolys=\"{polys}\">\n"
         ),
     );
     match active {
@@ -412,15 +469,15 @@ fn write_header(
     }
     section(buf, Section::PointData, "        ");
     w(buf, format_args!("      </PointData>\n"));
-    if arrays.iter().any(|a| a.section == Section::CellData) {
-        w(buf, format_args!("      <CellData Scalars=\"wall\">\n"));
+    if let Some(first) = arrays.iter().find(|a| a.section == Section::CellData) {
+        w(buf, format_args!("      <CellData Scalars=\"{}\">\n", first.name));
         section(buf, Section::CellData, "        ");
         w(buf, format_args!("      </CellData>\n"));
     }
     w(buf, format_args!("      <Points>\n"));
     section(buf, Section::Points, "        ");
     w(buf, format_args!("      </Points>\n"));
-    for (s, tag) in [(Section::Verts, "Verts"), (Section::Polys, "Polys")] {
+    for (s, tag) in [(Section::Verts, "Verts"), (Section::Lines, "Lines"), (Section::Polys, "Polys")] {
         if arrays.iter().any(|a| a.section == s) {
             w(buf, format_args!("      <{tag}>\n"));
             section(buf, s, "        ");
@@ -478,6 +535,15 @@ pub fn write_walls_vtp(path: &Path, walls: &[WallShape], lo: [f64; 3], hi: [f64;
     let mut buf = Vec::new();
     encode_walls_vtp(walls, lo, hi, &mut buf);
     write_atomic(path, &buf)
+}
+
+/// Fill `buf` with the contact network's `.vtp` file ([`VtpEncoder::encode_contacts`]), with a
+/// per-thread encoder.
+pub fn encode_contacts_vtp(c: &ContactFrame, compress: bool, buf: &mut Vec<u8>) {
+    ENCODER.with(|e| match e.try_borrow_mut() {
+        Ok(mut e) => e.0.encode_contacts(c, compress, buf),
+        Err(_) => VtpEncoder::default().encode_contacts(c, compress, buf),
+    })
 }
 
 /// Write a ParaView collection (`.pvd`) listing `entries` as (time in s, file path relative to

@@ -17,6 +17,10 @@ pub(crate) const HELP: &str = r#"[output]                every series also gets 
   vtk                   –        legacy ASCII VTK frames + output/ptcl.vtk.series (default true).
   vtp                   –        binary VTK XML frames + particles.pvd, walls.pvd (default true).
   vtp_compress          –        zlib-compress the .vtp data (default false).
+  contacts              –        the contact network at every .vtp frame: contacts.pvd and
+                                 contacts/contacts_NNNN.vtp, a line between the centres of each
+                                 touching pair with its normal and tangential force (N), overlap
+                                 (m) and sliding flag (default false; needs vtp).
   stats                 –        write stats.csv (default true).
   stats_every           steps    steps between stats.csv rows (default 10).
 
@@ -45,6 +49,8 @@ pub(crate) struct OutputSpec {
     vtp: Option<bool>,
     #[serde(default)]
     vtp_compress: Option<bool>,
+    #[serde(default)]
+    contacts: Option<bool>,
     #[serde(default)]
     stats: Option<bool>,
     #[serde(default)]
@@ -80,6 +86,8 @@ pub struct OutputSettings {
     pub vtp: bool,
     /// Compress the `.vtp` data with zlib.
     pub vtp_compress: bool,
+    /// Write the contact network (`contacts.pvd`, `contacts/contacts_NNNN.vtp`) at every `.vtp` frame.
+    pub contacts: bool,
     /// Write `stats.csv`.
     pub stats: bool,
     /// Steps between rows of `stats.csv`.
@@ -117,13 +125,22 @@ pub(crate) fn check_output(ctx: &Ctx, o: &OutputSpec, n_particles: usize) -> Res
     if stats_every == 0 {
         return Err(ctx.err(&[out, K("stats_every")], "stats_every must be an integer ≥ 1"));
     }
+    let vtp = o.vtp.unwrap_or(true);
+    let contacts = o.contacts.unwrap_or(false);
+    if contacts && !vtp {
+        return Err(ctx.err(
+            &[out, K("contacts")],
+            "contacts = true needs vtp = true (the contact network is written beside the .vtp frames)",
+        ));
+    }
     Ok(OutputSettings {
         output_frequency,
+        contacts,
         motion: o.motion.unwrap_or(true),
         motion_every,
         motion_velocities: o.motion_velocities.unwrap_or(false),
         vtk: o.vtk.unwrap_or(true),
-        vtp: o.vtp.unwrap_or(true),
+        vtp,
         vtp_compress: o.vtp_compress.unwrap_or(false),
         stats: o.stats.unwrap_or(true),
         stats_every,
