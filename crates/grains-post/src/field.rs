@@ -212,10 +212,10 @@ impl Acc {
             if r.is_finite() {
                 self.max_radius = self.max_radius.max(r);
             }
-            for d in 0..3 {
-                if x[d].is_finite() && r.is_finite() {
-                    self.lo[d] = self.lo[d].min(x[d] - r);
-                    self.hi[d] = self.hi[d].max(x[d] + r);
+            for (d, &xd) in x.iter().enumerate() {
+                if xd.is_finite() && r.is_finite() {
+                    self.lo[d] = self.lo[d].min(xd - r);
+                    self.hi[d] = self.hi[d].max(xd + r);
                 }
             }
             for field in ColorField::ALL {
