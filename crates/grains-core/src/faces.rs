@@ -14,6 +14,20 @@ use crate::frame::WallShape;
 /// Relative margin added around the region on every side.
 const MARGIN: f64 = 0.02;
 
+/// How far the tools grow the particles' region before cutting planes to it, as a fraction of its
+/// largest side on every side ([`grow`]): a floor reaches a quarter of the pile's size beyond it.
+pub const REGION_GROWTH: f64 = 0.25;
+
+/// The box `lo..hi` (m) grown by `fraction` of its largest side on every side.
+pub fn grow(mut lo: [f64; 3], mut hi: [f64; 3], fraction: f64) -> ([f64; 3], [f64; 3]) {
+    let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    for k in 0..3 {
+        lo[k] -= fraction * size;
+        hi[k] += fraction * size;
+    }
+    (lo, hi)
+}
+
 /// The walls as triangles to draw: each plane of `walls` as its face from [`plane_faces`] (a
 /// triangle fan, counter-clockwise seen from the side its normal points to), meshes unchanged.
 /// One entry per wall, in order; a plane that nothing is left of gives an empty mesh.

@@ -125,6 +125,11 @@ impl ColorField {
         matches!(self, ColorField::Contacts | ColorField::Material | ColorField::Id)
     }
 
+    /// Whether the field is a magnitude or a count (never negative, zero at rest).
+    pub fn is_magnitude(self) -> bool {
+        matches!(self, ColorField::Speed | ColorField::AngularSpeed | ColorField::Contacts | ColorField::Force)
+    }
+
     /// Whether the values name categories (material, id), best shown in distinct colours.
     pub fn is_category(self) -> bool {
         matches!(self, ColorField::Material | ColorField::Id)
@@ -169,11 +174,13 @@ pub struct RunSurvey {
 }
 
 impl RunSurvey {
-    /// The range `[min, max]` of `field` over the run, widened so that it is never empty: a
-    /// field that never changes gets `[0, max]` (or `[0, 1]` at 0), so a colour map over it is
-    /// defined.
+    /// The colour map's range for `field` over the run: `[0, max]` for the magnitudes (speed,
+    /// angular speed, contacts, force: zero is their natural bottom, as in ParaView's view of
+    /// the tutorial), `[min, max]` for material, id and radius; widened so that it is never
+    /// empty (a constant field gets `[0, value]`, or `[0, 1]` at 0).
     pub fn color_range(&self, field: ColorField) -> [f64; 2] {
         let [lo, hi] = self.ranges[field.index()];
+        let lo = if field.is_magnitude() { 0.0 } else { lo };
         if hi > lo {
             [lo, hi]
         } else if hi > 0.0 {
@@ -290,7 +297,9 @@ mod tests {
         assert!((a - 0.2).abs() < 1e-12 && (b - 0.6).abs() < 1e-12, "speed {a} .. {b}");
         assert!((s.lo[0] + 0.01).abs() < 1e-12 && (s.hi[0] - 0.05).abs() < 1e-12, "x {} .. {}", s.lo[0], s.hi[0]);
         assert_eq!(s.ranges[ColorField::Radius.index()], [0.01, 0.01]);
-        // A constant field gets [0, value]; an all-zero one [0, 1].
+        // Speed is a magnitude: its map starts at 0. A constant field gets [0, value]; an all-zero
+        // one [0, 1].
+        assert_eq!(s.color_range(ColorField::Speed), [0.0, b]);
         assert_eq!(s.color_range(ColorField::Radius), [0.0, 0.01]);
         let mut z = s.clone();
         z.ranges[ColorField::Force.index()] = [0.0, 0.0];

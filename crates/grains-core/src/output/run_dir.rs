@@ -324,7 +324,7 @@ impl RunWriter {
                 let (lo, hi) = region(&p.position, &p.radius);
                 let inside = self.wall_region.is_some_and(|(a, b)| (0..3).all(|k| lo[k] >= a[k] && hi[k] <= b[k]));
                 if !inside {
-                    let (lo, hi) = grow(lo, hi, 0.25);
+                    let (lo, hi) = crate::faces::grow(lo, hi, crate::faces::REGION_GROWTH);
                     let (lo, hi) = match self.wall_region {
                         Some((a, b)) => ([0, 1, 2].map(|k| lo[k].min(a[k])), [0, 1, 2].map(|k| hi[k].max(b[k]))),
                         None => (lo, hi),
@@ -425,16 +425,6 @@ fn region(pos: &[crate::math::V3], radius: &[f64]) -> ([f64; 3], [f64; 3]) {
     for k in 0..3 {
         lo[k] -= pad;
         hi[k] += pad;
-    }
-    (lo, hi)
-}
-
-/// The box `lo..hi` enlarged by `fraction` of its largest size on every side.
-fn grow(mut lo: [f64; 3], mut hi: [f64; 3], fraction: f64) -> ([f64; 3], [f64; 3]) {
-    let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
-    for k in 0..3 {
-        lo[k] -= fraction * size;
-        hi[k] += fraction * size;
     }
     (lo, hi)
 }

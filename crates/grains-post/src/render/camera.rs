@@ -117,6 +117,32 @@ impl PinholeCamera {
     }
 }
 
+impl PinholeCamera {
+    /// A camera looking at the centre of the box `lo..hi` (m) from the unit direction `dir`
+    /// (from the centre towards the camera), with `up` as image up, far enough that the box's
+    /// bounding sphere fits the image with a margin of 5 %.
+    pub fn frame_box_from(
+        lo: [f64; 3],
+        hi: [f64; 3],
+        dir: [f64; 3],
+        up: [f64; 3],
+        fov_deg: f64,
+        width: u32,
+        height: u32,
+    ) -> Result<PinholeCamera, String> {
+        let (lo, hi) = (DVec3::from(lo), DVec3::from(hi));
+        let centre = 0.5 * (lo + hi);
+        let radius = (0.5 * (hi - lo).length()).max(1e-6);
+        let dir = unit(DVec3::from(dir)).ok_or("the view direction is zero")?;
+        let tan_v = (fov_deg.to_radians() * 0.5).tan();
+        let tan_h = tan_v * width as f64 / height.max(1) as f64;
+        // A sphere of radius R at distance D fills the half-angle asin(R/D): fit the narrower one.
+        let half = tan_v.min(tan_h).atan();
+        let dist = 1.05 * radius / half.sin();
+        PinholeCamera::look_at((centre + dir * dist).to_array(), centre.to_array(), up, fov_deg, width, height)
+    }
+}
+
 /// The camera's axes scaled so that a pixel step is one unit (see [`PinholeCamera::ray_basis`]).
 #[derive(Debug, Clone, Copy)]
 pub struct RayBasis {

@@ -20,12 +20,12 @@ pub mod video;
 #[cfg(test)]
 mod tests;
 
+use crate::field::{many_particles, three_quarter_direction, ColorField, RunSurvey};
 use crate::{PostError, RunDir};
 use camera::PinholeCamera;
 use grains_core::output::atomic::write_atomic;
 use grains_core::{Frame, WallShape};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use scene::{Bounds, Paint, RenderScene, Setup};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -34,12 +34,25 @@ use std::time::Instant;
 use texture::{ImageTexture, Texture};
 
 /// How to colour the spheres.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ColorBy {
     /// The texture (built-in beach ball or `--texture FILE.png`), turning with each particle.
     Texture,
-    /// Speed |v| through ParaView's Cool-to-Warm map, with a colour bar.
-    Velocity,
+    /// A field through ParaView's Cool-to-Warm map, with a colour bar.
+    Field(ColorField),
+}
+
+/// Parse `--color-by`: `texture` or a field name (`velocity` is taken as `speed`).
+fn parse_color_by(s: &str) -> Result<ColorBy, String> {
+    use clap::ValueEnum;
+    match s {
+        "texture" => Ok(ColorBy::Texture),
+        "velocity" => Ok(ColorBy::Field(ColorField::Speed)),
+        _ => ColorField::from_str(s, true).map(ColorBy::Field).map_err(|_| {
+            let names: Vec<&str> = ColorField::ALL.iter().map(|f| f.name()).collect();
+            format!("{s:?} is not texture or one of {}", names.join(", "))
+        }),
+    }
 }
 
 /// Options of the command.
@@ -73,12 +86,14 @@ pub struct RenderArgs {
     /// sphere projection), e.g. the tutorial's ptcl_pattern.png. Default: a built-in beach ball.
     #[arg(long, value_name = "FILE.png")]
     pub texture: Option<PathBuf>,
-    /// Colour the spheres by their texture or by speed (with a colour bar).
-    #[arg(long, value_enum, default_value_t = ColorBy::Texture)]
-    pub color_by: ColorBy,
-    /// Speed range of the colour map, MIN,MAX in m/s [default: over the rendered frames].
-    #[arg(long, value_name = "MIN,MAX", value_parser = parse_pair)]
-    pub speed_range: Option<(f64, f64)>,
+    /// Colour the spheres: texture, speed, angular-speed, contacts, force, material, id or radius
+    /// (a field gets a colour bar) [default: texture for up to 10 particles, else speed].
+    #[arg(long, value_name = "FIELD", value_parser = parse_color_by)]
+    pub color_by: Option<ColorBy>,
+    /// Range of the colour map, MIN,MAX in the field's unit [default: the field's range over the
+    /// whole run, the same whichever frames are rendered].
+    #[arg(long, visible_alias = "speed-range", value_name = "MIN,MAX", value_parser = parse_pair)]
+    pub range: Option<(f64, f64)>,
     /// Camera position x,y,z in m [default: the scene's camera, else framed automatically].
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub camera_pos: Option<[f64; 3]>,
@@ -91,8 +106,8 @@ pub struct RenderArgs {
     /// Vertical field of view in degrees [default: the scene camera's, else 40].
     #[arg(long, value_name = "DEG")]
     pub fov: Option<f64>,
-    /// Ignore the scene's camera: look along −z at the x–y plane, framing all particles of all
-    /// rendered frames.
+    /// Ignore the scene's camera and frame all particles of the whole run: along −z at the x–y
+    /// plane for up to 10 particles, from an oblique three-quarter view for more.
     #[arg(long)]
     pub auto_camera: bool,
     /// Leave out the time stamp in the top-left corner.
@@ -209,9 +224,10 @@ pub fn render_frame_at(
     let scene = RenderScene::build_at(frame, walls, setup, camera);
     let mut img = shade::render(&scene, camera, samples);
     let mut canvas = overlay::Canvas { rgb: &mut img.rgb, width: img.width, height: img.height };
-    if let Paint::Speed { lo, hi } = setup.paint {
-        canvas.colour_bar(lo, hi, "speed (m/s)");
+    if let Paint::Field { field, lo, hi } = setup.paint {
+        canvas.colour_bar(lo, hi, field.title());
     }
+    canvas.scale_bar(camera, setup.centre);
     if time_label {
         canvas.time_label(frame.time);
     }
@@ -228,10 +244,6 @@ pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, String
         .map_err(|e| e.to_string())?;
     Ok(out)
 }
-
-/// Frames kept in memory between the bounds pass and the render pass when this small
-/// (particles × frames); larger runs are read twice.
-const CACHE_PARTICLE_FRAMES: usize = 2_000_000;
 
 /// Run the command.
 pub fn run(args: &RenderArgs) -> Result<(), PostError> {
@@ -260,63 +272,23 @@ pub fn run(args: &RenderArgs) -> Result<(), PostError> {
     let g = run.scene.gravity;
     let up = math::unit(-glam::DVec3::from(g)).map_or([0.0, 1.0, 0.0], |u| u.to_array());
 
-    // Pass 1: bounds (for the automatic camera and the wall region) and the speed range, over
-    // every frame to be rendered, so that the view and the colours hold still through the video.
-    let first = run.read_frame(sel[0])?;
-    let cache = first.len().max(1) * sel.len() <= CACHE_PARTICLE_FRAMES;
-    let pb = progress(sel.len(), "reading");
-    if cache {
-        pb.inc(1);
-    }
-    let frames: Vec<Frame> = if cache {
-        let mut rest: Vec<Frame> = sel[1..]
-            .par_iter()
-            .map(|&i| {
-                let f = run.read_frame(i);
-                pb.inc(1);
-                f
-            })
-            .collect::<Result<_, _>>()?;
-        rest.insert(0, first);
-        rest
-    } else {
-        vec![first]
-    };
-    let bounds = if cache {
-        frames
-            .par_iter()
-            .map(|f| {
-                let mut b = Bounds::empty();
-                b.add_frame(f, up);
-                b
-            })
-            .reduce(Bounds::empty, |a, b| a.merge(&b))
-    } else {
-        sel.par_iter()
-            .map(|&i| {
-                let f = run.read_frame(i)?;
-                pb.inc(1);
-                let mut b = Bounds::empty();
-                b.add_frame(&f, up);
-                Ok::<_, PostError>(b)
-            })
-            .try_reduce(Bounds::empty, |a, b| Ok(a.merge(&b)))?
-    };
-    pb.finish_and_clear();
-    if bounds.skipped > 0 {
-        eprintln!("warning: {} particle entries with a non-finite position or radius were left out", bounds.skipped);
-    }
-
-    let camera = resolve_camera(args, &run, &bounds, up)?;
-    let paint = match args.color_by {
+    // Pass 1: the survey of the whole run (bounds for the automatic camera and the wall region,
+    // the colour range), so that the view and the colours are the same whichever frames are
+    // rendered.
+    let survey = run.survey()?;
+    let bounds = bounds_of(&survey, up);
+    let many = many_particles(survey.max_particles);
+    let camera = resolve_camera(args, &run, &bounds, up, many)?;
+    let color_by = args.color_by.unwrap_or(if many { ColorBy::Field(ColorField::Speed) } else { ColorBy::Texture });
+    let paint = match color_by {
         ColorBy::Texture => Paint::Texture(Arc::new(texture)),
-        ColorBy::Velocity => {
-            let (lo, hi) = args.speed_range.unwrap_or_else(|| speed_range(bounds.speed));
-            Paint::Speed { lo, hi }
+        ColorBy::Field(field) => {
+            let [lo, hi] = args.range.map_or_else(|| survey.color_range(field), |(a, b)| [a, b]);
+            Paint::Field { field, lo, hi }
         }
     };
-    // Planes are clipped to the region of all rendered frames (fixed in the setup); walls that
-    // move are drawn where they are at each frame's time.
+    // Planes are cut to the region of the whole run (fixed in the setup); walls that move are
+    // drawn where they are at each frame's time.
     let setup = Setup::new(&bounds, &run.walls(), g, paint, camera.position);
     let moving = run.walls_move();
 
@@ -346,19 +318,13 @@ pub fn run(args: &RenderArgs) -> Result<(), PostError> {
             .map_err(|e| PostError::Format { path: path.to_path_buf(), what: format!("PNG encoding failed: {e}") })?;
         write_atomic(path, &png).map_err(|e| PostError::io(format!("writing {}", path.display()), e))
     };
-    for (k, &i) in sel.iter().enumerate() {
-        let owned;
-        let frame = if cache {
-            &frames[k]
-        } else {
-            owned = if k == 0 { frames[0].clone() } else { run.read_frame(i)? };
-            &owned
-        };
+    for &i in &sel {
+        let frame = run.read_frame(i)?;
         let path = out_dir.join(format!("frame_{i:04}.png"));
         let prev = pending.take();
-        let walls_now = if moving { Some(run.walls_at(frame.time)) } else { None };
+        let walls_now = if moving { Some(setup.drawn(&run.walls_at(frame.time))) } else { None };
         let (rendered, written) = rayon::join(
-            || render_frame_at(frame, walls_now.as_deref(), &setup, &camera, args.samples, !args.no_time),
+            || render_frame_at(&frame, walls_now.as_deref(), &setup, &camera, args.samples, !args.no_time),
             || prev.map(|(p, img)| write(&p, &img)).transpose(),
         );
         written?;
@@ -391,31 +357,61 @@ pub fn run(args: &RenderArgs) -> Result<(), PostError> {
     Ok(())
 }
 
-/// The colour-map range from the speeds seen (m/s): their min..max, or 0..max when they are all
-/// equal (one frame of one particle), or 0..1 when there is nothing.
-pub fn speed_range((lo, hi): (f64, f64)) -> (f64, f64) {
-    if lo.is_nan() || hi.is_nan() || lo > hi {
-        (0.0, 1.0)
-    } else if hi - lo > 1e-9 * hi.abs().max(1e-30) {
-        (lo, hi)
-    } else if hi > 0.0 {
-        (0.0, hi)
-    } else {
-        (0.0, 1.0)
+/// The renderer's bounds from the survey of the whole run; the lowest point along `up` is taken at
+/// the lowest corner of the bounding box (exact when up is a coordinate axis).
+pub fn bounds_of(survey: &RunSurvey, up: [f64; 3]) -> Bounds {
+    if survey.max_particles == 0 {
+        return Bounds::empty();
     }
+    let (lo, hi) = (survey.lo, survey.hi);
+    let min_height = (0..8)
+        .map(|c| {
+            let p = [0, 1, 2].map(|k| if c >> k & 1 == 0 { lo[k] } else { hi[k] });
+            p[0] * up[0] + p[1] * up[1] + p[2] * up[2]
+        })
+        .fold(f64::INFINITY, f64::min);
+    let speed = survey.ranges[ColorField::Speed.index()];
+    Bounds { lo, hi, max_radius: survey.max_radius, min_height, speed: (speed[0], speed[1]), skipped: 0 }
 }
 
 /// The camera: the scene's (unless `--auto-camera`) or framed on `bounds`, then the command-line
 /// overrides.
-fn resolve_camera(args: &RenderArgs, run: &RunDir, bounds: &Bounds, up: [f64; 3]) -> Result<PinholeCamera, PostError> {
+fn resolve_camera(
+    args: &RenderArgs,
+    run: &RunDir,
+    bounds: &Bounds,
+    up: [f64; 3],
+    many: bool,
+) -> Result<PinholeCamera, PostError> {
     let (w, h) = args.size;
     let scene_cam = if args.auto_camera { None } else { run.scene.camera.as_ref() };
     let fov = args.fov.or(scene_cam.map(|c| c.fov_deg)).unwrap_or(40.0);
     let (pos, look, cam_up) = match scene_cam {
         Some(c) => (c.position, c.look_at, c.up),
         None => {
-            let (lo, hi) = if bounds.is_empty() { ([-0.5; 3], [0.5; 3]) } else { (bounds.lo, bounds.hi) };
-            let auto = PinholeCamera::frame_box(lo, hi, args.up.unwrap_or(up), fov, w, h).map_err(PostError::Usage)?;
+            let (mut lo, mut hi) = if bounds.is_empty() { ([-0.5; 3], [0.5; 3]) } else { (bounds.lo, bounds.hi) };
+            if many {
+                // The oblique view frames the container too (its faces as drawn), not only the
+                // particles: a box's lid and the top of a hopper stay in the picture.
+                let (glo, ghi) = grains_core::faces::grow(lo, hi, grains_core::faces::REGION_GROWTH);
+                for w in grains_core::faces::drawn_walls(&run.walls(), glo, ghi) {
+                    if let WallShape::Mesh { vertices, .. } = w {
+                        for v in vertices.iter().filter(|v| v.iter().all(|x| x.is_finite())) {
+                            for k in 0..3 {
+                                lo[k] = lo[k].min(v[k]);
+                                hi[k] = hi[k].max(v[k]);
+                            }
+                        }
+                    }
+                }
+            }
+            let up = args.up.unwrap_or(up);
+            let auto = if many {
+                PinholeCamera::frame_box_from(lo, hi, three_quarter_direction(up), up, fov, w, h)
+            } else {
+                PinholeCamera::frame_box(lo, hi, up, fov, w, h)
+            }
+            .map_err(PostError::Usage)?;
             let look = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
             (auto.position, look, auto.up)
         }

@@ -1,6 +1,7 @@
-//! 2-D overlays drawn on the finished frame: the colour bar of `--color-by velocity` (a gradient
-//! strip with its title and min/max labels, like ParaView's) and the time stamp. Text uses a tiny
-//! built-in 5×7 bitmap font, since no system font is guaranteed to exist.
+//! 2-D overlays drawn on the finished frame: the colour bar of `--color-by FIELD` (a gradient
+//! strip with its title and min/max labels, like ParaView's), the scale bar (a length at the depth
+//! of the scene's centre) and the time stamp. Text uses a tiny built-in 5×7 bitmap font, since no
+//! system font is guaranteed to exist.
 
 use super::colormap::cool_warm;
 use super::texture::linear_to_srgb;
@@ -30,12 +31,28 @@ fn glyph(c: char) -> Option<[&'static str; GLYPH_H]> {
         ')' => [".#...", "..#..", "...#.", "...#.", "...#.", "..#..", ".#..."],
         '/' => [".....", "....#", "...#.", "..#..", ".#...", "#....", "....."],
         ':' => [".....", ".##..", ".##..", ".....", ".##..", ".##..", "....."],
-        'e' => [".....", ".....", ".###.", "#...#", "#####", "#....", ".###."],
-        'm' => [".....", ".....", "##.#.", "#.#.#", "#.#.#", "#...#", "#...#"],
-        's' => [".....", ".....", ".####", "#....", ".###.", "....#", "####."],
-        'p' => [".....", ".....", "####.", "#...#", "####.", "#....", "#...."],
+        'a' => [".....", ".....", ".###.", "....#", ".####", "#...#", ".####"],
+        'b' => ["#....", "#....", "####.", "#...#", "#...#", "#...#", "####."],
+        'c' => [".....", ".....", ".###.", "#....", "#....", "#...#", ".###."],
         'd' => ["....#", "....#", ".##.#", "#..##", "#...#", "#...#", ".####"],
+        'e' => [".....", ".....", ".###.", "#...#", "#####", "#....", ".###."],
+        'f' => ["..##.", ".#..#", ".#...", "###..", ".#...", ".#...", ".#..."],
+        'g' => [".....", ".####", "#...#", "#...#", ".####", "....#", ".###."],
+        'h' => ["#....", "#....", "#.##.", "##..#", "#...#", "#...#", "#...#"],
+        'i' => ["..#..", ".....", ".##..", "..#..", "..#..", "..#..", ".###."],
+        'k' => ["#....", "#....", "#..#.", "#.#..", "##...", "#.#..", "#..#."],
+        'l' => [".##..", "..#..", "..#..", "..#..", "..#..", "..#..", ".###."],
+        'm' => [".....", ".....", "##.#.", "#.#.#", "#.#.#", "#...#", "#...#"],
+        'n' => [".....", ".....", "#.##.", "##..#", "#...#", "#...#", "#...#"],
+        'o' => [".....", ".....", ".###.", "#...#", "#...#", "#...#", ".###."],
+        'p' => [".....", ".....", "####.", "#...#", "####.", "#....", "#...."],
+        'r' => [".....", ".....", "#.##.", "##..#", "#....", "#....", "#...."],
+        's' => [".....", ".....", ".####", "#....", ".###.", "....#", "####."],
         't' => [".#...", ".#...", "###..", ".#...", ".#...", ".#..#", "..##."],
+        'u' => [".....", ".....", "#...#", "#...#", "#...#", "#..##", ".##.#"],
+        'v' => [".....", ".....", "#...#", "#...#", "#...#", ".#.#.", "..#.."],
+        'N' => ["#...#", "#...#", "##..#", "#.#.#", "#..##", "#...#", "#...#"],
+        '|' => ["..#..", "..#..", "..#..", "..#..", "..#..", "..#..", "..#.."],
         _ => return None,
     })
 }
@@ -140,6 +157,39 @@ impl Canvas<'_> {
         self.text(x1 - title_w, y0 - text_h - 2 * pad, title, s, white);
     }
 
+    /// A scale bar in the bottom-left corner: a nice length (1, 2 or 5 × 10^k m, about a sixth
+    /// of the image width) as it appears at the depth of `centre` (m, world) seen by `camera`,
+    /// with its label. Nothing when `centre` is not in front of the camera. Returns the bar's
+    /// length (m) and its width in pixels.
+    pub fn scale_bar(&mut self, camera: &super::camera::PinholeCamera, centre: [f64; 3]) -> Option<(f64, i64)> {
+        let depth: f64 = (0..3).map(|k| (centre[k] - camera.position[k]) * camera.forward[k]).sum();
+        if !(depth > 0.0 && depth.is_finite()) {
+            return None;
+        }
+        let m_per_px = depth / camera.focal_px();
+        let length = super::scene::nice_length(self.width as f64 / 6.0 * m_per_px);
+        let px = (length / m_per_px).round() as i64;
+        if px < 4 {
+            return None;
+        }
+        let s = self.scale();
+        let label = format_length(length);
+        let (h, m) = (self.height as i64, (self.height as i64 / 30).max(6));
+        let th = (GLYPH_H * s) as i64;
+        let pad = 3 * s as i64;
+        let thick = (2 * s) as i64;
+        let x0 = m;
+        let y1 = h - m;
+        let panel_w = px.max(text_width(&label, s) as i64);
+        self.fill(x0 - pad, y1 - th - 3 * pad - thick, x0 + panel_w + pad, y1 + pad, [20, 20, 25], 0.55);
+        let white = [245, 245, 245];
+        self.fill(x0, y1 - thick, x0 + px, y1, white, 1.0);
+        self.fill(x0, y1 - 3 * thick, x0 + thick, y1, white, 1.0);
+        self.fill(x0 + px - thick, y1 - 3 * thick, x0 + px, y1, white, 1.0);
+        self.text(x0, y1 - thick - 2 * pad - th, &label, s, white);
+        Some((length, px))
+    }
+
     /// "t = … s" in the top-left corner.
     pub fn time_label(&mut self, time: f64) {
         let s = self.scale();
@@ -167,6 +217,22 @@ pub fn format_value(v: f64) -> String {
     }
 }
 
+/// A length for the scale bar: "5 mm", "2 cm", "10 cm", "1 m", "200 m"; below 1 mm in mm
+/// ("0.5 mm").
+pub fn format_length(l: f64) -> String {
+    let trim = |v: f64| {
+        let t = format!("{v:.3}");
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    if l >= 1.0 {
+        format!("{} m", trim(l))
+    } else if l >= 0.01 {
+        format!("{} cm", trim(l * 100.0))
+    } else {
+        format!("{} mm", trim(l * 1000.0))
+    }
+}
+
 /// Simulation time with enough decimals for millisecond frames: "0.150".
 fn format_time(t: f64) -> String {
     if t.abs() >= 1000.0 {
@@ -190,6 +256,39 @@ mod tests {
         for c in format_value(-1.234e-5).chars().chain("speed (m/s)t = 0.150 s".chars()) {
             assert!(glyph(c).is_some(), "no glyph for {c:?}");
         }
+        // Every colour bar title and scale label can be written.
+        for f in crate::field::ColorField::ALL {
+            for c in f.title().chars().chain(format_length(0.02).chars()).chain(format_length(0.005).chars()) {
+                assert!(glyph(c).is_some(), "no glyph for {c:?} in {:?}", f.title());
+            }
+        }
+        assert_eq!(format_length(0.02), "2 cm");
+        assert_eq!(format_length(0.005), "5 mm");
+        assert_eq!(format_length(0.1), "10 cm");
+        assert_eq!(format_length(2.0), "2 m");
+        assert_eq!(format_length(0.0005), "0.5 mm");
+    }
+
+    /// A camera 1 m from the centre with fov 90° at 600×600: focal 300 px, so 1 m spans 300 px at
+    /// that depth; a sixth of the width is 100 px = 1/3 m, whose nice length (1, 2, 5 × 10^k,
+    /// `nice_length`) is 0.2 m = 60 px.
+    #[test]
+    fn scale_bar_spans_its_length_at_the_centre_depth() {
+        let cam =
+            crate::render::camera::PinholeCamera::look_at([0.0, 0.0, 1.0], [0.0; 3], [0.0, 1.0, 0.0], 90.0, 600, 600)
+                .unwrap();
+        let mut rgb = vec![0u8; 600 * 600 * 3];
+        let mut c = Canvas { rgb: &mut rgb, width: 600, height: 600 };
+        let (l, px) = c.scale_bar(&cam, [0.0; 3]).unwrap();
+        assert!((l - 0.2).abs() < 1e-12 && px == 60, "{l} m, {px} px");
+        // The bar's white row (the bottom row of the bar, y = 600 − 20 − 1) is 60 px long.
+        let y = 600 - 20 - 1;
+        let white = (0..600).filter(|&x| rgb[(y * 600 + x) * 3] == 245).count();
+        assert_eq!(white, 60);
+        // Behind the camera: no bar.
+        let mut rgb = vec![0u8; 600 * 600 * 3];
+        let mut c = Canvas { rgb: &mut rgb, width: 600, height: 600 };
+        assert!(c.scale_bar(&cam, [0.0, 0.0, 2.0]).is_none());
     }
 
     #[test]

@@ -4,20 +4,25 @@
 //! region, colours); [`RenderScene::build`] turns one [`Frame`] into camera-relative single
 //! precision geometry for the tracer.
 //!
-//! Walls: an infinite plane is drawn clipped to [`Setup::region`], a box around everything the
-//! particles occupy in all rendered frames (so a floor holds still through the video); a finite
-//! wall (box, cylinder, cone, disc, STL mesh: [`WallShape::Mesh`]) is drawn as its triangles, in a
-//! BVH of their bounding spheres. Each triangle's normal is turned towards the particles' centre
-//! of mass and the triangle is drawn only when the camera is on that side, so the near side of a
-//! drum or hopper is culled and its far, inner side shows behind the particles. Walls receive the
-//! particles' shadows but cast none.
+//! Walls: every wall is drawn as triangles, in a BVH of their bounding spheres. An infinite plane
+//! becomes the container's finite face (`grains_core::faces`: cut by the other planes and by the
+//! region the particles occupy over the whole run, grown by a quarter), so a floor holds still
+//! through the video and a box of six planes is a box, not a corridor; a finite wall (box,
+//! cylinder, cone, disc, STL mesh: [`WallShape::Mesh`]) is drawn as its triangles. Each
+//! triangle's normal is turned towards the particles' centre of mass and the triangle is drawn
+//! only when the camera is on that side, so the front walls of a box and the near side of a drum
+//! or hopper are left out and their far, inner side shows behind the particles. Walls receive the
+//! particles' shadows but cast none. A scene without walls gets a ground plane under the
+//! particles, clipped to [`Setup::region`].
 
 use super::bvh::{Ball, Bvh};
 use super::camera::PinholeCamera;
 use super::colormap::{cool_warm, normalise};
 use super::math::{camera_relative, quat_from_wxyz, unit};
 use super::texture::{rgb8, Texture};
+use crate::field::ColorField;
 use glam::{DVec3, Quat, Vec3};
+use grains_core::faces::{drawn_walls, grow, REGION_GROWTH};
 use grains_core::{Frame, WallShape};
 use std::sync::Arc;
 
@@ -26,8 +31,8 @@ use std::sync::Arc;
 pub enum Paint {
     /// A texture in the body frame (the default beach ball, or an image).
     Texture(Arc<Texture>),
-    /// Speed |v| through the Cool-to-Warm map, `lo..hi` in m/s.
-    Speed { lo: f64, hi: f64 },
+    /// A field (speed, force, …) through the Cool-to-Warm map, `lo..hi` in the field's unit.
+    Field { field: ColorField, lo: f64, hi: f64 },
 }
 
 /// Bounds of the particles over the frames to be rendered.
@@ -119,14 +124,16 @@ pub struct WallDraw {
 pub struct Setup {
     /// Unit up direction (against gravity), world.
     pub up: [f64; 3],
-    /// Planes to draw (the scene's planes, or one ground plane under the particles when the scene
-    /// has no wall at all).
+    /// The stand-in ground plane under the particles when the scene has no wall at all, else empty.
     pub walls: Vec<WallDraw>,
-    /// True when `walls` is that stand-in ground plane, not the scene's.
+    /// True when `walls` is that stand-in ground plane.
     pub ground: bool,
-    /// The finite walls ([`WallShape::Mesh`], vertices in m) as given to [`Setup::new`]; drawn
-    /// when a frame comes without walls of its own ([`RenderScene::build`]).
+    /// The walls as drawn ([`Setup::drawn`] of the walls given to [`Setup::new`]); drawn when a
+    /// frame comes without walls of its own ([`RenderScene::build`]).
     pub meshes: Vec<WallShape>,
+    /// The region planes are cut to ([`Setup::drawn`]), m: the particles' bounds grown by
+    /// `REGION_GROWTH`.
+    pub face_region: ([f64; 3], [f64; 3]),
     /// Centre of the particle bounds, m: where mesh normals turn to when a frame has no particle.
     pub centre: [f64; 3],
     /// Walls are drawn only inside this box (m), ignoring the axis nearest each wall's normal.
@@ -175,9 +182,10 @@ impl Setup {
         let cam_dist = (DVec3::from(camera) - centre).length();
         let margin = max_ext.max(if cam_dist.is_finite() { cam_dist } else { 0.0 }) + 4.0 * rmax;
         let region = ((lo - margin).to_array(), (hi + margin).to_array());
-        let mut draw = planes_of(walls);
-        let meshes: Vec<WallShape> = walls.iter().filter(|w| matches!(w, WallShape::Mesh { .. })).cloned().collect();
-        let ground = draw.is_empty() && meshes.is_empty();
+        let face_region = grow(lo.to_array(), hi.to_array(), REGION_GROWTH);
+        let meshes = drawn_walls(walls, face_region.0, face_region.1);
+        let mut draw = Vec::new();
+        let ground = walls.is_empty();
         if ground {
             let h = if bounds.is_empty() { lo.dot(up) } else { bounds.min_height };
             draw.push(WallDraw { point: (up * h).to_array(), normal: up.to_array() });
@@ -187,6 +195,7 @@ impl Setup {
             walls: draw,
             ground,
             meshes,
+            face_region,
             centre: centre.to_array(),
             region,
             // Tiles of about an eighth of the particle cloud, never smaller than a particle radius.
@@ -196,17 +205,12 @@ impl Setup {
     }
 }
 
-/// The planes among `walls`, with unit normals (planes with a zero normal are left out).
-fn planes_of(walls: &[WallShape]) -> Vec<WallDraw> {
-    walls
-        .iter()
-        .filter_map(|w| match w {
-            WallShape::Plane { point, normal } => {
-                unit(DVec3::from(*normal)).map(|n| WallDraw { point: *point, normal: n.to_array() })
-            }
-            WallShape::Mesh { .. } => None,
-        })
-        .collect()
+impl Setup {
+    /// `walls` (the scene's, at some time) as drawn: planes as their faces cut to
+    /// [`Setup::face_region`], meshes as they are.
+    pub fn drawn(&self, walls: &[WallShape]) -> Vec<WallShape> {
+        drawn_walls(walls, self.face_region.0, self.face_region.1)
+    }
 }
 
 /// A wall triangle as the tracer sees it (camera-relative, m).
@@ -299,8 +303,8 @@ impl RenderScene {
     }
 
     /// Build the frame's geometry relative to `camera`, with `walls` (the walls at the frame's
-    /// time, for walls that move) or, when `None`, the walls of the setup. Planes keep the
-    /// setup's clip region either way.
+    /// time as drawn, [`Setup::drawn`], for walls that move) or, when `None`, the walls of the
+    /// setup.
     pub fn build_at(frame: &Frame, walls: Option<&[WallShape]>, setup: &Setup, camera: &PinholeCamera) -> RenderScene {
         let cam = DVec3::from(camera.position);
         let rel = |p: [f64; 3]| camera_relative(p, cam);
@@ -330,27 +334,14 @@ impl RenderScene {
             .collect();
         let (colour, texture) = match &setup.paint {
             Paint::Texture(t) => (Vec::new(), Some(t.clone())),
-            Paint::Speed { lo, hi } => (
-                (0..bvh.len())
-                    .map(|k| {
-                        let v = frame.velocity.get(src(k)).copied().unwrap_or([0.0; 3]);
-                        cool_warm(normalise(DVec3::from(v).length(), *lo, *hi))
-                    })
-                    .collect(),
-                None,
-            ),
+            Paint::Field { field, lo, hi } => {
+                ((0..bvh.len()).map(|k| cool_warm(normalise(field.value(frame, src(k)), *lo, *hi))).collect(), None)
+            }
         };
 
         let up = DVec3::from(setup.up);
-        let frame_planes;
-        let plane_walls = match walls {
-            Some(w) if !setup.ground => {
-                frame_planes = planes_of(w);
-                &frame_planes
-            }
-            _ => &setup.walls,
-        };
-        let planes = plane_walls
+        let planes = setup
+            .walls
             .iter()
             .filter(|w| DVec3::from(w.normal).dot(cam - DVec3::from(w.point)) > 0.0)
             .map(|w| {
@@ -468,7 +459,13 @@ mod tests {
         // Lowest point: 2.5 − 1.0 = 1.5 m; speeds 0 and 5 m/s.
         assert!((b.min_height - 1.5).abs() < 1e-12);
         assert_eq!(b.speed, (0.0, 5.0));
-        let s = Setup::new(&b, &[], [0.0, -9.81, 0.0], Paint::Speed { lo: 0.0, hi: 1.0 }, [0.0, 3.0, 10.0]);
+        let s = Setup::new(
+            &b,
+            &[],
+            [0.0, -9.81, 0.0],
+            Paint::Field { field: ColorField::Speed, lo: 0.0, hi: 1.0 },
+            [0.0, 3.0, 10.0],
+        );
         assert_eq!(s.walls.len(), 1);
         assert!((s.walls[0].point[1] - 1.5).abs() < 1e-12);
         assert_eq!(s.walls[0].normal, [0.0, 1.0, 0.0]);

@@ -153,7 +153,7 @@ fn colour_by_velocity_paints_slow_blue_and_fast_red() {
     let mut fr = frame(&[[-0.5, 0.0, 0.0], [0.5, 0.0, 0.0]], &[0.3, 0.3], &[[1.0, 0.0, 0.0, 0.0]; 2]);
     fr.velocity = vec![[0.0, 0.0, 0.0], [0.0, -2.0, 0.0]];
     let cam = PinholeCamera::look_at([0.0, 0.0, 4.0], [0.0; 3], [0.0, 1.0, 0.0], 30.0, w, h).unwrap();
-    let setup = setup_for(&[&fr], &[], Paint::Speed { lo: 0.0, hi: 2.0 }, &cam);
+    let setup = setup_for(&[&fr], &[], Paint::Field { field: crate::field::ColorField::Speed, lo: 0.0, hi: 2.0 }, &cam);
     let (img, _) = render_frame(&fr, &setup, &cam, 1, false);
     // By hand: f = 90 / tan 15°; the centres project to x = 160 ∓ f·0.5/4, y = 90.
     let f = 90.0 / 15f64.to_radians().tan();
@@ -239,14 +239,6 @@ fn run_writes_one_png_per_selected_frame_and_a_gif_of_them() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-#[test]
-fn speed_range_is_widened_when_all_speeds_are_equal() {
-    assert_eq!(super::speed_range((0.1, 0.5)), (0.1, 0.5));
-    assert_eq!(super::speed_range((0.323, 0.323)), (0.0, 0.323));
-    assert_eq!(super::speed_range((0.0, 0.0)), (0.0, 1.0));
-    assert_eq!(super::speed_range((f64::INFINITY, f64::NEG_INFINITY)), (0.0, 1.0));
-}
-
 /// A square of two triangles in the plane `axis` = `at` (axis 1: y, axis 2: z), |other coords|
 /// ≤ `half` around (`cx`, `cy`) on the two other axes, in that axis order.
 fn square(axis: usize, at: f64, (cx, cy): (f64, f64), half: f64) -> WallShape {
@@ -270,9 +262,10 @@ fn a_mesh_floor_is_drawn_where_it_is_and_leaves_the_particle_unchanged() {
     // Camera 2 m above the origin looking straight down (image right = +x, image down = +z),
     // 40° fov, 160×160, one sample at each pixel centre. By hand: f = 80 / tan 20° px, and the
     // ray of pixel (i, j) meets the floor y = 0 at x = 2 (i + 0.5 − 80) / f, z = 2 (j + 0.5 − 80) / f.
-    // A mesh floor [−0.4, 0.4]² at y = 0 (two triangles) must show exactly where the plane floor
-    // y = 0 shows (same checker, same shadow), and the background beyond it; the sphere (r = 0.1 m
-    // resting on it at (0.25, 0.1, 0)) must be the same pixels in every case.
+    // A mesh floor [−0.4, 0.4]² at y = 0 (two triangles) must show exactly what the plane floor
+    // y = 0 shows where both are drawn (same checker, same shadow; the plane is drawn as its face
+    // over the particle's region grown by a quarter), and the background beyond it; the sphere
+    // (r = 0.1 m resting on it at (0.25, 0.1, 0)) must be the same pixels in every case.
     let (w, h) = (160u32, 160u32);
     let cam = PinholeCamera::look_at([0.0, 2.0, 0.0], [0.0; 3], [0.0, 0.0, -1.0], 40.0, w, h).unwrap();
     let fr = frame(&[[0.25, 0.1, 0.0]], &[0.1], &[[1.0, 0.0, 0.0, 0.0]]);
@@ -281,6 +274,13 @@ fn a_mesh_floor_is_drawn_where_it_is_and_leaves_the_particle_unchanged() {
     let away = [square(1, 0.0, (100.0, 0.0), 0.4)]; // out of view: background only
     let render = |walls: &[WallShape]| render_frame(&fr, &setup_for(&[&fr], walls, beach(), &cam), &cam, 1, false).0;
     let (a, b, c) = (render(&mesh), render(&plane), render(&away));
+    // The plane's face: the sphere's bounds x 0.15..0.35, y 0..0.2, z −0.1..0.1 (largest side
+    // 0.2 m) grown by 0.25 · 0.2 = 0.05 m, then by 2 % of the grown box's 0.3 m side: 0.056 m.
+    let face = |x: f64, z: f64| (0.094..0.406).contains(&x) && (-0.156..0.156).contains(&z);
+    let plane_face = setup_for(&[&fr], &plane, beach(), &cam).meshes;
+    let WallShape::Mesh { vertices, .. } = &plane_face[0] else { panic!("the plane is not drawn as a face") };
+    let xs = vertices.iter().map(|v| v[0]).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    assert!((xs.0 - 0.094).abs() < 1e-9 && (xs.1 - 0.406).abs() < 1e-9, "plane face x {xs:?}");
     assert_eq!(a.coverage, b.coverage, "sphere pixels differ between mesh and plane floors");
     assert_eq!(a.coverage, c.coverage, "sphere pixels differ with and without the mesh floor");
     let f = 80.0 / 20f64.to_radians().tan();
@@ -291,7 +291,7 @@ fn a_mesh_floor_is_drawn_where_it_is_and_leaves_the_particle_unchanged() {
     let expect = std::f64::consts::PI * (0.1 / d).powi(2) * f * f / (dy / d).powi(3);
     assert!((area as f64 / expect - 1.0).abs() < 0.1, "sphere area {area} px², by hand {expect:.1}");
     let margin = 2.0 * 2.0 / f; // two pixels on the floor, m
-    let (mut inside, mut same, mut floor_not_bg, mut outside) = (0, 0, 0, 0);
+    let (mut inside, mut same, mut in_face, mut floor_not_bg, mut outside) = (0, 0, 0, 0, 0);
     for j in 0..h as usize {
         for i in 0..w as usize {
             let k = j * w as usize + i;
@@ -304,7 +304,10 @@ fn a_mesh_floor_is_drawn_where_it_is_and_leaves_the_particle_unchanged() {
             let (pa, pb, pc) = (&a.rgb[3 * k..3 * k + 3], &b.rgb[3 * k..3 * k + 3], &c.rgb[3 * k..3 * k + 3]);
             if x.abs() < 0.4 - margin && z.abs() < 0.4 - margin {
                 inside += 1;
-                same += pa.iter().zip(pb).all(|(p, q)| p.abs_diff(*q) <= 2) as usize;
+                if face(x - margin, z - margin) && face(x + margin, z + margin) {
+                    in_face += 1;
+                    same += pa.iter().zip(pb).all(|(p, q)| p.abs_diff(*q) <= 2) as usize;
+                }
                 floor_not_bg += (pa != pc) as usize;
             } else if x.abs() > 0.4 + margin || z.abs() > 0.4 + margin {
                 outside += 1;
@@ -312,10 +315,14 @@ fn a_mesh_floor_is_drawn_where_it_is_and_leaves_the_particle_unchanged() {
             }
         }
     }
-    eprintln!("mesh floor: {inside} px inside, {same} as the plane floor, {floor_not_bg} unlike the background");
+    eprintln!(
+        "mesh floor: {inside} px inside, {same} of {in_face} as the plane floor, {floor_not_bg} unlike the background"
+    );
     // By hand about (2 · (0.4 − margin) · f / 2)² ≈ 7400 px inside, less the sphere's.
     assert!(inside > 6000 && outside > 5000, "inside {inside}, outside {outside}");
-    assert!(same as f64 >= 0.99 * inside as f64, "only {same} of {inside} floor pixels match the plane floor");
+    // By hand (0.312 · f / 2)² ≈ 1180 px less the sphere's ≈ 380 and the margins.
+    assert!(in_face > 300, "only {in_face} pixels in the plane's face");
+    assert!(same as f64 >= 0.99 * in_face as f64, "only {same} of {in_face} floor pixels match the plane floor");
     assert!(
         floor_not_bg as f64 >= 0.99 * inside as f64,
         "{floor_not_bg} of {inside} floor pixels differ from the background"
@@ -359,4 +366,79 @@ fn a_mesh_wall_between_the_camera_and_the_particle_is_culled() {
         }
     }
     assert!(total > 100 && shown == total, "back wall shows in {shown} of {total} pixels around the sphere");
+}
+
+#[test]
+fn the_colour_range_is_the_whole_runs_so_a_frame_looks_the_same_in_every_call() {
+    // Issue 8: the same frame was red in one call and pale blue in another, because the range
+    // came from the frames being rendered. testdata's 5 frames have speeds 0.2 … 0.6 m/s; frame
+    // 0 (0.2 m/s) rendered alone and with all the others must give the same pixels, and its
+    // sphere must be the colour map's bottom (blue: more blue than red).
+    use crate::frames::testdata::{temp_dir, write_run};
+    use clap::Parser;
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: super::RenderArgs,
+    }
+    let d = temp_dir("render-range");
+    write_run(&d, 5, true);
+    let render = |frames: &str, out: &str| {
+        let o = d.join(out);
+        let cli = Cli::parse_from([
+            "render".as_ref(),
+            d.as_os_str(),
+            "--size".as_ref(),
+            "64x36".as_ref(),
+            "--frames".as_ref(),
+            frames.as_ref(),
+            "--samples".as_ref(),
+            "1".as_ref(),
+            "--color-by".as_ref(),
+            "speed".as_ref(),
+            "--no-video".as_ref(),
+            "--out".as_ref(),
+            o.as_os_str(),
+        ]);
+        super::run(&cli.args).unwrap();
+        image::open(o.join("frame_0000.png")).unwrap().to_rgb8()
+    };
+    let (alone, all) = (render("0", "a"), render("0:4", "b"));
+    assert_eq!(alone, all, "frame 0 differs between a render of it alone and of all frames");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_box_of_six_planes_is_drawn_as_its_faces_with_the_front_walls_left_out() {
+    // Issue 8: the box's infinite planes ran up to the camera (a corridor) and its front walls
+    // hid the particles. A box [0, 1]³ of six planes, one sphere r = 0.2 m at its centre, seen
+    // from outside (camera at (3, 2.5, 4) m). By hand: the sphere is not hidden (its pixels are
+    // those of the same render with the walls far out of view), and the image's corners lie
+    // outside the box's outline, so they show background, not wall.
+    let (w, h) = (160u32, 120u32);
+    let cam = PinholeCamera::look_at([3.0, 2.5, 4.0], [0.5; 3], [0.0, 1.0, 0.0], 40.0, w, h).unwrap();
+    let fr = frame(&[[0.5, 0.5, 0.5]], &[0.2], &[[1.0, 0.0, 0.0, 0.0]]);
+    let plane = |p: [f64; 3], n: [f64; 3]| WallShape::Plane { point: p, normal: n };
+    let walls = [
+        plane([0.0; 3], [0.0, 1.0, 0.0]),
+        plane([0.0, 1.0, 0.0], [0.0, -1.0, 0.0]),
+        plane([0.0; 3], [1.0, 0.0, 0.0]),
+        plane([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        plane([0.0; 3], [0.0, 0.0, 1.0]),
+        plane([0.0, 0.0, 1.0], [0.0, 0.0, -1.0]),
+    ];
+    let away = [square(1, 0.0, (100.0, 0.0), 0.4)];
+    let render = |walls: &[WallShape]| render_frame(&fr, &setup_for(&[&fr], walls, beach(), &cam), &cam, 1, false).0;
+    let (boxed, bare) = (render(&walls), render(&away));
+    let area: f32 = boxed.coverage.iter().sum();
+    assert!(area > 100.0, "sphere covers only {area} px");
+    assert_eq!(boxed.coverage, bare.coverage, "the walls hide part of the sphere");
+    for (i, j) in [(0usize, 0usize), (w as usize - 1, 0), (0, h as usize - 1), (w as usize - 1, h as usize - 1)] {
+        let k = 3 * (j * w as usize + i);
+        assert_eq!(boxed.rgb[k..k + 3], bare.rgb[k..k + 3], "corner pixel ({i}, {j}) shows a wall");
+    }
+    // The back faces are drawn: some pixels around the sphere differ from the background.
+    let differ = (0..(w * h) as usize).filter(|&p| boxed.rgb[3 * p..3 * p + 3] != bare.rgb[3 * p..3 * p + 3]).count();
+    // By hand the three back faces fill the box's outline, about 1/6 of the image.
+    assert!(differ > 1000, "only {differ} pixels show the box");
 }
