@@ -4,15 +4,20 @@
 //!   program's figure, translational speed (m/s, left axis) and rotational speed (rad/s, right axis)
 //!   against time (s), from the `mean_speed` and `mean_angular_speed` columns (for one particle these
 //!   are |v| and |ω|).
-//! - `energy.png/.svg`: translational, rotational and total kinetic energy (J) against time (s).
+//!   A one-particle run's figure marks t₁ (sliding ends) and t₂ (the sphere stops), found in the
+//!   data by [`detect_phases`].
+//! - `energy.png/.svg`: translational, rotational and total kinetic energy (J) against time (s), on a
+//!   log axis for runs of more than [`SMALL_RUN`] particles ([`log_energy_for`]).
 //! - `contacts.png/.svg`: particle–particle and particle–wall contact counts against time (s).
 //!
 //! Text is drawn with DejaVu Sans embedded in the binary (`assets/DejaVuSans.ttf`, Bitstream Vera
-//! licence, see `assets/DejaVuSans-LICENSE.txt`), so plots never depend on the system's fonts.
+//! licence, see `assets/DejaVuSans-LICENSE.txt`), so plots never depend on the system's fonts. In
+//! the PNG files [`TextBackend`] lays it out with the font's advances and kerning ([`text`]).
 //!
 //! Axis ranges (documented because tests predict pixel positions from them): time runs from the
 //! first to the last row's time; every linear y axis runs from 0 to 1.1 × the largest value drawn on
-//! it (0 to 1 when that is 0).
+//! it (0 to 1 when that is 0); the log energy axis as [`log_energy_range`] says. Ticks and their
+//! labels come from [`ticks`]. The legend is a row above the plot area ([`legend_rect`]).
 
 pub mod phases;
 pub mod text;
@@ -491,7 +496,7 @@ fn draw_velocity<DB: DrawingBackend>(
         )
     };
     let mut chart = ChartBuilder::on(root)
-                .margin(12)
+        .margin(12)
         .x_label_area_size(50)
         .margin_top(12 + TITLE_BAND + LEGEND_BAND)
         .y_label_area_size(80)
@@ -583,7 +588,7 @@ fn draw_energy<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[StatsR
     let totals = || rows.iter().map(|r| r.kinetic_translational + r.kinetic_rotational);
     let mut builder = ChartBuilder::on(root);
     builder
-                .margin(12)
+        .margin(12)
         .margin_top(12 + TITLE_BAND + LEGEND_BAND)
         .margin_right(30)
         .x_label_area_size(50)
@@ -637,7 +642,7 @@ fn draw_contacts<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Stat
     let (tt, ts) = linear_axis(t0, t1);
     let top = y_top(rows.iter().flat_map(|r| [r.contacts as f64, r.wall_contacts as f64]));
     let mut chart = ChartBuilder::on(root)
-                .margin(12)
+        .margin(12)
         .margin_top(12 + TITLE_BAND + LEGEND_BAND)
         .margin_right(30)
         .x_label_area_size(50)
@@ -813,8 +818,15 @@ mod tests {
         let neg = format!("{HEADER}\n0,0,1,0,0,0,0,0,0,0,-1,0,0\n");
         assert!(parse_stats(&neg, p).unwrap_err().to_string().contains("contacts"));
         let dir = std::env::temp_dir().join(format!("grains-plot-missing-{}", std::process::id()));
-        let e = run(&PlotArgs { dir: dir.clone(), width: 960, height: 600, velocity: false, log_energy: false, linear_energy: false })
-            .unwrap_err();
+        let e = run(&PlotArgs {
+            dir: dir.clone(),
+            width: 960,
+            height: 600,
+            velocity: false,
+            log_energy: false,
+            linear_energy: false,
+        })
+        .unwrap_err();
         assert!(matches!(e, PostError::Missing { .. }), "{e}");
     }
 
@@ -886,7 +898,15 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("grains-plot-test-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("stats.csv"), synthetic(31)).unwrap();
-        run(&PlotArgs { dir: dir.clone(), width: 640, height: 400, velocity: false, log_energy: true, linear_energy: false }).unwrap();
+        run(&PlotArgs {
+            dir: dir.clone(),
+            width: 640,
+            height: 400,
+            velocity: false,
+            log_energy: true,
+            linear_energy: false,
+        })
+        .unwrap();
         for stem in ["velocity", "energy", "contacts"] {
             let img = image::open(dir.join("plots").join(format!("{stem}.png"))).unwrap().to_rgb8();
             assert_eq!(img.dimensions(), (640, 400));
@@ -996,7 +1016,10 @@ mod tests {
             // The first and last ink column of the whole string, at any size.
             let (first, last) = (got[0].0 as f32, got.last().unwrap().1 as f32 + 1.0);
             let (pf, pl) = (want[0].0, want.last().unwrap().1);
-            assert!((first - pf).abs() <= 1.0 && (last - pl).abs() <= 1.0, "{text} at {size} px: ink {first}..{last}, expected {pf}..{pl}");
+            assert!(
+                (first - pf).abs() <= 1.0 && (last - pl).abs() <= 1.0,
+                "{text} at {size} px: ink {first}..{last}, expected {pf}..{pl}"
+            );
         }
         // The gap the issue saw: between 'm' and 'e' of "time" at the axis-label size (17 px) the
         // ink gap is the font's (about 1.5 px), not a space (5.4 px).
@@ -1030,14 +1053,20 @@ mod tests {
         let (w, h) = (960usize, 600usize);
         let rows = parse_stats(&many(1000, 201), Path::new("s")).unwrap();
         let tut = parse_stats(&synthetic(301), Path::new("s")).unwrap();
-        type Points = Vec<(f64, f64)>;
-        let cases: [(Plot, &[StatsRow], Vec<(&str, RGBColor, Points, f64)>); 3] = [
+        /// Each curve: legend label, colour, (time, value) points, top of its axis (0: 1.1 × the largest total energy).
+        type Curves<'a> = Vec<(&'a str, RGBColor, Vec<(f64, f64)>, f64)>;
+        let cases: [(Plot, &[StatsRow], Curves); 3] = [
             (
                 Plot::Contacts,
                 &rows,
                 vec![
                     ("particle–particle", COLOUR_1, rows.iter().map(|r| (r.time, r.contacts as f64)).collect(), 2200.0),
-                    ("particle–wall", COLOUR_2, rows.iter().map(|r| (r.time, r.wall_contacts as f64)).collect(), 2200.0),
+                    (
+                        "particle–wall",
+                        COLOUR_2,
+                        rows.iter().map(|r| (r.time, r.wall_contacts as f64)).collect(),
+                        2200.0,
+                    ),
                 ],
             ),
             (
@@ -1087,7 +1116,10 @@ mod tests {
                     let py = y1 as f64 - v / top * (y1 - y0) as f64;
                     // Curves are 2 px wide: a point 2 px outside the box still touches it.
                     let near = PixelRect { x0: r.x0 - 2, y0: r.y0 - 2, x1: r.x1 + 2, y1: r.y1 + 2 };
-                    assert!(!near.contains(px, py), "{plot:?}: {name} at t = {t} s ({px}, {py}) under the legend {r:?}");
+                    assert!(
+                        !near.contains(px, py),
+                        "{plot:?}: {name} at t = {t} s ({px}, {py}) under the legend {r:?}"
+                    );
                 }
             }
         }
@@ -1124,7 +1156,10 @@ mod tests {
         let t = linear_ticks(0.0, 0.55);
         let s = axis_scale(&t);
         assert_eq!(s, Scale { exponent: 0, decimals: 1 });
-        assert_eq!(t.iter().map(|v| format_scaled(*v, s)).collect::<Vec<_>>(), ["0.0", "0.1", "0.2", "0.3", "0.4", "0.5"]);
+        assert_eq!(
+            t.iter().map(|v| format_scaled(*v, s)).collect::<Vec<_>>(),
+            ["0.0", "0.1", "0.2", "0.3", "0.4", "0.5"]
+        );
         assert_eq!(scaled_unit("m/s", s), "m/s");
         let t = linear_ticks(0.0, 0.3);
         let s = axis_scale(&t);
@@ -1143,11 +1178,17 @@ mod tests {
         let label = |t: &str| format!(">\n{t}\n<");
         let rows = parse_stats(&many(1000, 201), Path::new("s")).unwrap();
         let svg = render_svg(Plot::Contacts, &rows, &Style::new(960, 600)).unwrap();
-        assert!(svg.contains(&label("2000")) && svg.contains(&label("500")) && !svg.contains("2000.0"), "contacts ticks");
+        assert!(
+            svg.contains(&label("2000")) && svg.contains(&label("500")) && !svg.contains("2000.0"),
+            "contacts ticks"
+        );
         let tut = parse_stats(&synthetic(301), Path::new("s")).unwrap();
         let svg = render_svg(Plot::Energy, &tut, &Style::new(960, 600)).unwrap();
         // synthetic(301): largest total 5e-4 J (translational at t = 0) → 1e-4 J ticks.
-        assert!(svg.contains("kinetic energy (10⁻⁴ J)") && svg.contains(&label("5")) && !svg.contains("e-4"), "energy ticks");
+        assert!(
+            svg.contains("kinetic energy (10⁻⁴ J)") && svg.contains(&label("5")) && !svg.contains("e-4"),
+            "energy ticks"
+        );
         let mut log = Style::new(960, 600);
         log.log_energy = true;
         let svg = render_svg(Plot::Energy, &rows, &log).unwrap();
@@ -1182,7 +1223,14 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("grains-plot-log-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("stats.csv"), many(1000, 201)).unwrap();
-        let args = PlotArgs { dir: dir.clone(), width: 960, height: 600, velocity: false, log_energy: false, linear_energy: false };
+        let args = PlotArgs {
+            dir: dir.clone(),
+            width: 960,
+            height: 600,
+            velocity: false,
+            log_energy: false,
+            linear_energy: false,
+        };
         run(&args).unwrap();
         let rgb = image::open(dir.join("plots/energy.png")).unwrap().to_rgb8().into_raw();
         let (w, h) = (960usize, 600usize);
@@ -1228,7 +1276,12 @@ mod tests {
         grains_core::run::run_scene(
             &scene,
             &dir,
-            grains_core::run::RunOptions { allow_unstable: false, progress: None, progress_every: 1000, warn: &mut warn },
+            grains_core::run::RunOptions {
+                allow_unstable: false,
+                progress: None,
+                progress_every: 1000,
+                warn: &mut warn,
+            },
         )
         .unwrap();
         let rows = read_stats(&dir.join("stats.csv")).unwrap();
@@ -1246,8 +1299,15 @@ mod tests {
         assert!((g1 - t1).abs() <= 2.0 * interval, "t1 {g1} s, analytic {t1} s (rows every {interval} s)");
         assert!((g2 - t2).abs() <= 2.0 * interval, "t2 {g2} s, analytic {t2} s (rows every {interval} s)");
         // `grains plot` marks them on the velocity figure.
-        run(&PlotArgs { dir: dir.clone(), width: 960, height: 600, velocity: false, log_energy: false, linear_energy: false })
-            .unwrap();
+        run(&PlotArgs {
+            dir: dir.clone(),
+            width: 960,
+            height: 600,
+            velocity: false,
+            log_energy: false,
+            linear_energy: false,
+        })
+        .unwrap();
         let svg = std::fs::read_to_string(dir.join("plots/velocity.svg")).unwrap();
         assert!(svg.contains("t₁ = 0.093 s") && svg.contains("t₂ = 0.255 s"), "phase marks missing from velocity.svg");
         // In the PNG: a grey vertical line at t₁'s column through most of the plot area.
