@@ -1032,6 +1032,31 @@ mod tests {
         assert!((gap - want_gap).abs() <= 1.0, "gap m–e {gap} px, font metrics {want_gap} px");
     }
 
+    /// The same in a real plot: the x axis description "time (s)" of the contacts PNG, the lowest
+    /// text of the image, has one ink run per glyph, and the runs' centres lie where the font
+    /// metrics put the glyphs' ink, within 0.75 px. (At 17 px a stem is 1–2 px wide and the
+    /// mid-grey threshold trims its edges by up to a pixel, the same for every glyph: the centres
+    /// are compared after removing their mean offset, which also stands for where plotters centres
+    /// the text.)
+    #[test]
+    fn axis_description_in_a_plot_has_the_fonts_spacing() {
+        let (w, h) = (960usize, 600usize);
+        let rows = parse_stats(&synthetic(31), Path::new("s")).unwrap();
+        let rgb = render_rgb(Plot::Contacts, &rows, &Style::new(w as u32, h as u32)).unwrap();
+        let (_, _, _, y1) = find_frame(&rgb, w, h);
+        // Tick labels sit right under the frame; the description at the bottom of the 50 px label area.
+        let band: Vec<u8> = rgb[(y1 + 28) * w * 3..(y1 + 50).min(h) * w * 3].to_vec();
+        let got = runs(&ink_columns(&band, w, band.len() / (w * 3)));
+        let want = predicted_ink("time (s)", DESC_PX as f32);
+        assert_eq!(got.len(), want.len(), "ink runs {got:?}, glyphs {want:?}");
+        let centres: Vec<(f32, f32)> =
+            got.iter().zip(&want).map(|(g, p)| ((g.0 + g.1 + 1) as f32 / 2.0, (p.0 + p.1) / 2.0)).collect();
+        let offset = centres.iter().map(|(g, p)| g - p).sum::<f32>() / centres.len() as f32;
+        for (k, (g, p)) in centres.iter().enumerate() {
+            assert!((g - p - offset).abs() <= 0.75, "glyph {k}: ink centre {g}, font metrics {p} + {offset}");
+        }
+    }
+
     /// Stats of a box-like run: `n` particles, contacts rising to 2000 by 0.4 s and staying,
     /// wall contacts to 500; energy decaying from 1e-3 J by a factor e every 0.1 s.
     fn many(n: u64, rows: usize) -> String {
