@@ -159,3 +159,29 @@ fn the_tapped_bed_is_denser_than_the_fill() {
     let fill = 400.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-9 / (0.03 * 0.03 * 0.035);
     assert!(phi > fill && phi < 0.64, "bed solid fraction {phi} (fill {fill}, bed {top} m high)");
 }
+
+/// Issue 8: box_settle.toml's comment said 50 frames while the run wrote 100. Every example whose
+/// `output_frequency` comment gives "N frames" must write N legacy frames: steps / output_frequency
+/// (the tutorial's count, frames at the multiples below `steps`; the .vtp series adds the end state).
+#[test]
+fn frame_counts_in_the_examples_comments_are_what_the_runs_write() {
+    let mut checked = 0;
+    for e in std::fs::read_dir(dir()).unwrap().flatten() {
+        let path = e.path();
+        if path.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let Some(line) = text.lines().find(|l| l.trim_start().starts_with("output_frequency")) else { continue };
+        let Some(comment) = line.split_once('#').map(|(_, c)| c.trim()) else { continue };
+        let Some(said) = comment.split_whitespace().next().and_then(|w| w.parse::<u64>().ok()) else { continue };
+        if !comment.split_whitespace().nth(1).is_some_and(|w| w.starts_with("frames")) {
+            continue;
+        }
+        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let writes = scene.steps / scene.output.output_frequency;
+        assert_eq!(said, writes, "{}: the comment says {said} frames, the run writes {writes}", path.display());
+        checked += 1;
+    }
+    assert!(checked >= 6, "only {checked} examples state their frame count");
+}
