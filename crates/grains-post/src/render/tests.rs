@@ -442,3 +442,34 @@ fn a_box_of_six_planes_is_drawn_as_its_faces_with_the_front_walls_left_out() {
     // By hand the three back faces fill the box's outline, about 1/6 of the image.
     assert!(differ > 1000, "only {differ} pixels show the box");
 }
+
+#[test]
+fn the_drum_and_hopper_examples_walls_are_drawn_without_hiding_the_particles() {
+    // Issue 8: walls and meshes drawn in the renderer for the drum (a capped cylinder) and the
+    // hopper (four planes, an STL plate with an orifice, a plug disc, a catch floor). Seen from
+    // each scene's own camera, a few spheres inside keep every pixel they have without walls (the
+    // near side and front walls are left out), and the walls fill a good part of the picture.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    for (name, centre, min_wall_px) in [("drum", [0.0, 0.0, -0.02], 3000), ("hopper", [0.0, 0.0, 0.01], 1500)] {
+        let scene = grains_core::Scene::load(&root.join(format!("{name}.toml"))).unwrap_or_else(|e| panic!("{e}"));
+        let c = scene.camera.clone().expect("the example has a camera");
+        let (w, h) = (160u32, 90u32);
+        let cam = PinholeCamera::look_at(c.position, c.look_at, c.up, c.fov_deg, w, h).unwrap();
+        let pos: Vec<[f64; 3]> = (0..5).map(|k| [centre[0] + 0.004 * (k as f64 - 2.0), centre[1], centre[2]]).collect();
+        let fr = frame(&pos, &[0.002; 5], &[[1.0, 0.0, 0.0, 0.0]; 5]);
+        let mut b = Bounds::empty();
+        b.add_frame(&fr, [0.0, 0.0, 1.0]);
+        let render = |walls: &[WallShape]| {
+            let setup = Setup::new(&b, walls, scene.gravity, beach(), cam.position);
+            render_frame(&fr, &setup, &cam, 1, false).0
+        };
+        let walled = render(&scene.wall_shapes());
+        let bare = render(&[square(2, -100.0, (100.0, 0.0), 0.4)]);
+        let area: f32 = bare.coverage.iter().sum();
+        assert!(area > 20.0, "{name}: spheres cover only {area} px");
+        assert_eq!(walled.coverage, bare.coverage, "{name}: the walls hide part of the particles");
+        let differ =
+            (0..(w * h) as usize).filter(|&p| walled.rgb[3 * p..3 * p + 3] != bare.rgb[3 * p..3 * p + 3]).count();
+        assert!(differ > min_wall_px, "{name}: only {differ} pixels show walls");
+    }
+}
