@@ -7,6 +7,19 @@ pub use glam::{DQuat, DVec3};
 /// 3-vector of the engine (positions m, velocities m/s, forces N, … as each field documents).
 pub type V3 = DVec3;
 
+/// `v` scaled to unit length, or `None` for a zero or non-finite vector. Scaled by its largest
+/// component first, so that `[0, 1e200, 0]` (|v|² overflows) and `[0, 1e-200, 0]` (|v|²
+/// underflows) give `[0, 1, 0]` (issue 9, B14).
+pub fn unit_vector(v: V3) -> Option<V3> {
+    let m = v.abs().max_element();
+    if !(m > 0.0 && m.is_finite()) {
+        return None;
+    }
+    let w = v / m;
+    let u = w / w.length();
+    u.is_finite().then_some(u)
+}
+
 /// Unit quaternion of the rotation by the rotation vector `theta` (axis × angle, rad).
 /// glam's `DQuat::from_scaled_axis` always calls `sin_cos`; a DEM step turns by far less than 1e-2 rad,
 /// where the Taylor series below is exact to rounding and several times cheaper.
@@ -68,5 +81,22 @@ mod tests {
         // Rotating x by 90° about z gives y.
         let v = quat_from_rotvec(DVec3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2)) * DVec3::X;
         assert!((v.x).abs() < 1e-15 && (v.y - 1.0).abs() < 1e-15);
+    }
+}
+
+#[cfg(test)]
+mod unit_tests {
+    use super::*;
+
+    #[test]
+    fn unit_vectors_survive_huge_and_tiny_components() {
+        for s in [1e200, 1e-200, 1.0, 1e-320] {
+            assert_eq!(unit_vector(V3::new(0.0, s, 0.0)), Some(V3::Y), "scale {s}");
+        }
+        let u = unit_vector(V3::new(3e250, 0.0, -4e250)).unwrap();
+        assert!((u - V3::new(0.6, 0.0, -0.8)).length() < 1e-15);
+        assert_eq!(unit_vector(V3::ZERO), None);
+        assert_eq!(unit_vector(V3::new(f64::INFINITY, 0.0, 0.0)), None);
+        assert_eq!(unit_vector(V3::new(f64::NAN, 1.0, 0.0)), None);
     }
 }

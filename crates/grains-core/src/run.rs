@@ -42,10 +42,18 @@ pub fn check_time_step(scene: &Scene, allow_unstable: bool, warn: &mut dyn FnMut
     let lim = TimeStepLimits::of(scene);
     let dt = scene.time_step;
     if dt > lim.stability {
+        // The suggestion must itself pass: the smaller of the rule and the limit, rounded down
+        // (with e → 0 the damped limit falls below π/10·√(m/k_n); issue 9, B11).
+        let (suggest, why) = if lim.recommended <= lim.stability {
+            (floor_digits(lim.recommended, 4), lim.rule.to_string())
+        } else {
+            (floor_digits(lim.stability, 4), "the stability limit, rounded down".to_string())
+        };
         let msg = format!(
-            "{}: key `simulation.time_step`: Δt = {dt:e} s exceeds the stability limit {:.3e} s of the \
-             stiffest, lightest contact (2/ω₀·(√(1+ζ²)−ζ)); use Δt ≤ {:.3e} s ({}), or pass --allow-unstable",
-            scene.source_name, lim.stability, lim.recommended, lim.rule
+            "{}: key `simulation.time_step`: Δt = {dt:e} s exceeds the stability limit {:.4e} s of the \
+             stiffest, lightest contact (2/ω₀·(√(1+ζ²)−ζ)); use Δt ≤ {suggest:e} s ({why}), or pass --allow-unstable",
+            scene.source_name,
+            floor_digits(lim.stability, 5)
         );
         if !allow_unstable {
             return Err(RunError::Unstable(msg));
@@ -55,6 +63,22 @@ pub fn check_time_step(scene: &Scene, allow_unstable: bool, warn: &mut dyn FnMut
         warn(&format!("warning: Δt = {dt:e} s is above the recommended {:.3e} s ({})", lim.recommended, lim.rule));
     }
     Ok(())
+}
+
+/// `x` (> 0) rounded down to `digits` significant digits, so that a limit printed is never above
+/// the true one.
+pub fn floor_digits(x: f64, digits: i32) -> f64 {
+    if !(x > 0.0 && x.is_finite()) {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.log10().floor() as i32);
+    let y = (x * scale).floor() / scale;
+    // Division can land a hair above x; step down one unit in the last digit if it does.
+    if y > x {
+        ((x * scale).floor() - 1.0) / scale
+    } else {
+        y
+    }
 }
 
 /// Run `scene` into folder `dir`.

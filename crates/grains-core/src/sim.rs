@@ -177,6 +177,16 @@ pub struct Simulation {
     pub removed: Vec<(u64, f64)>,
 }
 
+/// A percentage for a message: whole numbers below 10⁴, else three digits and an exponent (an
+/// overlap of 1e300 radii once printed 300 digits; issue 9, B16).
+fn percent(x: f64) -> String {
+    if x.abs() < 1e4 {
+        format!("{x:.0}")
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
 /// Steps between a pour's insertions (each inserts what is due since the last).
 pub const POUR_EVERY: u64 = 50;
 
@@ -644,10 +654,10 @@ impl Simulation {
             return Err(self.fail(
                 i,
                 format!(
-                    "exploding overlap with particle {j}: {:.3e} m = {:.0} % of the smaller radius (limit {:.0} %); \
+                    "exploding overlap with particle {j}: {:.3e} m = {} % of the smaller radius (limit {:.0} %); \
                      the time step is too large or the stiffness too low for these speeds",
                     self.pair_overlap[k],
-                    100.0 * self.pair_overlap[k] / r,
+                    percent(100.0 * self.pair_overlap[k] / r),
                     100.0 * self.max_overlap
                 ),
             ));
@@ -660,11 +670,11 @@ impl Simulation {
             return Err(self.fail(
                 i,
                 format!(
-                    "exploding overlap with wall `{}`: {:.3e} m = {:.0} % of its radius (limit {:.0} %); \
+                    "exploding overlap with wall `{}`: {:.3e} m = {} % of its radius (limit {:.0} %); \
                      it is going through the wall: the time step is too large or the stiffness too low",
                     self.world.walls[w].name,
                     self.wall_overlap[i],
-                    100.0 * self.wall_overlap[i] / r,
+                    percent(100.0 * self.wall_overlap[i] / r),
                     100.0 * self.max_overlap
                 ),
             ));

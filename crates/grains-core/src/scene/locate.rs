@@ -139,6 +139,41 @@ impl Ctx<'_> {
         }
     }
 
+    /// `v` (finite, each component within ±`max`, in `unit`): the ranges that keep every product
+    /// the engine forms (energies, overlaps, file coordinates) finite (issue 9, B13).
+    pub(crate) fn within3(
+        &self,
+        path: &[Seg],
+        v: [f64; 3],
+        max: f64,
+        what: &str,
+        unit: &str,
+    ) -> Result<[f64; 3], SceneError> {
+        let v = self.finite3(path, v, what)?;
+        if v.iter().all(|x| x.abs() <= max) {
+            Ok(v)
+        } else {
+            Err(self.err(path, format!("{what} {v:?} is beyond ±{max:e} {unit}, the range grains accepts")))
+        }
+    }
+
+    /// `v` > 0, finite and at most `max` (in `unit`).
+    pub(crate) fn positive_at_most(
+        &self,
+        path: &[Seg],
+        v: f64,
+        max: f64,
+        what: &str,
+        unit: &str,
+    ) -> Result<f64, SceneError> {
+        let v = self.positive(path, v, what)?;
+        if v <= max {
+            Ok(v)
+        } else {
+            Err(self.err(path, format!("{what} {v:e} {unit} is above {max:e} {unit}, the range grains accepts")))
+        }
+    }
+
     pub(crate) fn finite3(&self, path: &[Seg], v: [f64; 3], what: &str) -> Result<[f64; 3], SceneError> {
         if v.iter().all(|x| x.is_finite()) {
             Ok(v)

@@ -322,8 +322,19 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
     let materials = materials::check_materials(ctx, &f.materials, &sim.law)?;
     let pairs = materials::check_pairs(ctx, &f.pairs, &materials)?;
     let walls = walls::check(ctx, &f.walls, &materials)?;
-    let mut particles = particles::check(ctx, &f.particles, &f.lattices, &materials, &walls, sim.max_initial_overlap)?;
+    let mut particles =
+        particles::check(ctx, &f.particles, &f.lattices, &materials, &walls, sim.max_initial_overlap, sim.domain)?;
+    let listed = particles.radius.len();
     let size_report = create::check_created(ctx, &f.fills, &f.reads, &materials, &walls, &sim, &mut particles)?;
+    if let Some(i) = particles::outside_domain(&particles.position, sim.domain, listed) {
+        return Err(ctx.err(
+            &[locate::Seg::Key("simulation"), locate::Seg::Key("domain_max")],
+            format!(
+                "{} (made by a [[fill]] or [[read]])",
+                particles::domain_message(i, particles.position[i], sim.domain)
+            ),
+        ));
+    }
     let pours = create::check_pours(ctx, &f.pours, &materials)?;
     let outlets = create::check_outlets(ctx, &f.outlets)?;
     check_jkr_reach(ctx, &sim, &materials, &pairs, &particles, &pours)?;

@@ -6,6 +6,18 @@ use super::{Material, SceneError, Wall};
 use crate::math::V3;
 use serde::Deserialize;
 
+/// Largest radius accepted, m.
+pub const MAX_RADIUS: f64 = 1e3;
+/// Largest coordinate accepted, m (f32 files and squared distances stay finite far beyond it).
+pub const MAX_COORD: f64 = 1e9;
+/// Largest velocity component accepted, m/s.
+pub const MAX_SPEED: f64 = 1e5;
+/// Largest angular velocity component accepted, rad/s.
+pub const MAX_SPIN: f64 = 1e8;
+
+/// The most particles one lattice may hold.
+pub const MAX_PARTICLES: usize = 50_000_000;
+
 /// Xor-ed into a lattice's seed for the stream its radii are drawn from.
 const SIZE_STREAM: u64 = 0x0051_2E57_AB1E;
 
@@ -95,19 +107,23 @@ pub(crate) fn check(
     materials: &[Material],
     walls: &[Wall],
     max_initial_overlap: f64,
+    domain: Option<([f64; 3], [f64; 3])>,
 ) -> Result<ParticleInit, SceneError> {
     use Seg::{Index as I, Key as K};
     let mut parts = ParticleInit::default();
     let mut origin: Vec<Vec<Seg>> = Vec::new();
     for (i, q) in particles.iter().enumerate() {
         let p = |k| [K("particle"), I(i), K(k)];
-        parts.radius.push(ctx.positive(&p("radius"), q.radius, "radius")?);
-        parts.position.push(ctx.finite3(&p("position"), q.position, "position")?);
-        parts.velocity.push(ctx.finite3(&p("velocity"), q.velocity.unwrap_or([0.0; 3]), "velocity")?);
-        parts.angular_velocity.push(ctx.finite3(
+        parts.radius.push(ctx.positive_at_most(&p("radius"), q.radius, MAX_RADIUS, "radius", "m")?);
+        parts.position.push(ctx.within3(&p("position"), q.position, MAX_COORD, "position", "m")?);
+        let v = q.velocity.unwrap_or([0.0; 3]);
+        parts.velocity.push(ctx.within3(&p("velocity"), v, MAX_SPEED, "velocity", "m/s")?);
+        parts.angular_velocity.push(ctx.within3(
             &p("angular_velocity"),
             q.angular_velocity.unwrap_or([0.0; 3]),
+            MAX_SPIN,
             "angular_velocity",
+            "rad/s",
         )?);
         parts.material.push(ctx.material_index(&p("material"), &q.material, materials)?);
         parts.fixed.push(q.fixed.unwrap_or(false));
@@ -127,10 +143,16 @@ pub(crate) fn check(
                 ),
             ));
         }
-        let lo = ctx.finite3(&p("min"), l.min, "min")?;
-        let hi = ctx.finite3(&p("max"), l.max, "max")?;
+        if radius > MAX_RADIUS {
+            return Err(ctx.err(
+                &p("radius"),
+                format!("radius {radius:e} m is above {MAX_RADIUS:e} m, the range grains accepts"),
+            ));
+        }
+        let lo = ctx.within3(&p("min"), l.min, MAX_COORD, "min", "m")?;
+        let hi = ctx.within3(&p("max"), l.max, MAX_COORD, "max", "m")?;
         let mat = ctx.material_index(&p("material"), &l.material, materials)?;
-        let v0 = ctx.finite3(&p("velocity"), l.velocity.unwrap_or([0.0; 3]), "velocity")?;
+        let v0 = ctx.within3(&p("velocity"), l.velocity.unwrap_or([0.0; 3]), MAX_SPEED, "velocity", "m/s")?;
         let amp = ctx.non_negative(&p("random_velocity"), l.random_velocity.unwrap_or(0.0), "random_velocity")?;
         let counts = match lattice_counts(lo, hi, radius, spacing) {
             Some(c) => c,
@@ -141,10 +163,16 @@ pub(crate) fn check(
                 ));
             }
         };
-        let total = counts[0].saturating_mul(counts[1]).saturating_mul(counts[2]);
-        if total > 50_000_000 {
-            return Err(ctx.err(&p("spacing"), format!("the lattice would hold {total} particles; at most 50,000,000")));
+        // In floats: a spacing of 1e-300 gives counts far beyond any integer (issue 9, B9).
+        let total = counts[0] * counts[1] * counts[2];
+        if !(total <= MAX_PARTICLES as f64) {
+            let shown = if total < 1e15 { format!("{total:.0}") } else { format!("{total:.3e}") };
+            return Err(ctx.err(
+                &p("spacing"),
+                format!("the lattice would hold {shown} particles; at most {MAX_PARTICLES} (make spacing larger or the box smaller)"),
+            ));
         }
+        let counts = counts.map(|c| c as usize);
         let mut rng = crate::math::SplitMix64::new(l.seed.unwrap_or(1));
         // Radii draw from their own stream, so a lattice's velocities do not depend on its size key.
         let mut size_rng = crate::math::SplitMix64::new(l.seed.unwrap_or(1) ^ SIZE_STREAM);
@@ -176,6 +204,9 @@ pub(crate) fn check(
     }
     // An empty scene is refused after the [[fill]], [[read]] and [[pour]] tables are seen
     // (create::check_created).
+    if let Some(i) = outside_domain(&parts.position, domain, 0) {
+        return Err(ctx.err(&origin[i], domain_message(i, parts.position[i], domain)));
+    }
     // Initial overlaps with walls and between particles.
     for (i, (&r, x)) in parts.radius.iter().zip(&parts.position).enumerate() {
         for w in walls {
@@ -206,16 +237,33 @@ pub(crate) fn check(
     Ok(parts)
 }
 
+/// The first particle (from index `from`) whose centre lies outside the domain box (a particle
+/// there would be lost at the first step; issue 9, B12).
+pub(crate) fn outside_domain(pos: &[[f64; 3]], domain: Option<([f64; 3], [f64; 3])>, from: usize) -> Option<usize> {
+    let (lo, hi) = domain?;
+    (from..pos.len()).find(|&i| (0..3).any(|k| !(pos[i][k] >= lo[k] && pos[i][k] <= hi[k])))
+}
+
+/// What to say about particle `i` at `x` (m) outside `domain`.
+pub(crate) fn domain_message(i: usize, x: [f64; 3], domain: Option<([f64; 3], [f64; 3])>) -> String {
+    let (lo, hi) = domain.unwrap_or(([0.0; 3], [0.0; 3]));
+    format!(
+        "particle {i} starts at {x:?} m, outside the domain box {lo:?}..{hi:?} m (simulation.domain_min/domain_max): \
+         move it inside or enlarge the box"
+    )
+}
+
 /// Particles per axis of a lattice of spacing `spacing` whose spheres (radius ≤ `radius`) lie wholly in
-/// [lo, hi]; None when the box is narrower than one sphere.
-fn lattice_counts(lo: [f64; 3], hi: [f64; 3], radius: f64, spacing: f64) -> Option<[usize; 3]> {
-    let mut counts = [0usize; 3];
+/// [lo, hi], as floats (so that a tiny spacing cannot overflow an integer); None when the box is
+/// narrower than one sphere.
+fn lattice_counts(lo: [f64; 3], hi: [f64; 3], radius: f64, spacing: f64) -> Option<[f64; 3]> {
+    let mut counts = [0.0; 3];
     for k in 0..3 {
         let span = hi[k] - lo[k] - 2.0 * radius;
-        if span < 0.0 {
+        if !(span >= 0.0) {
             return None;
         }
-        counts[k] = (span / spacing + 1e-9).floor() as usize + 1;
+        counts[k] = (span / spacing + 1e-9).floor() + 1.0;
     }
     Some(counts)
 }
@@ -251,7 +299,9 @@ pub(crate) fn lattice_size_report(ctx: &Ctx, parts: &ParticleInit) -> Result<Str
     let mut out = String::new();
     for (i, l) in only.lattice.iter().enumerate() {
         let dist = lattice_size(ctx, i, l)?;
-        let n = lattice_counts(l.min, l.max, dist.max_radius(), l.spacing).map(|c| c[0] * c[1] * c[2]).unwrap_or(0);
+        let n = lattice_counts(l.min, l.max, dist.max_radius(), l.spacing)
+            .map(|c| (c[0] * c[1] * c[2]) as usize)
+            .unwrap_or(0);
         let end = (start + n).min(parts.radius.len());
         if l.size.is_some() {
             out.push_str(&sizes::report(&format!("lattice[{i}]"), &dist, &parts.radius[start..end]));

@@ -281,12 +281,7 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
     };
     let unit = |k: &'static str, v: [f64; 3]| -> Result<V3, SceneError> {
         let v = V3::from_array(ctx.finite3(&p(k), v, k)?);
-        let l = v.length();
-        if l > 0.0 {
-            Ok(v / l)
-        } else {
-            Err(ctx.err(&p(k), format!("{k} must not be the zero vector")))
-        }
+        crate::math::unit_vector(v).ok_or_else(|| ctx.err(&p(k), format!("{k} must not be the zero vector")))
     };
     let caps = |v: &Option<String>| -> Result<[bool; 2], SceneError> {
         ctx.choice(
@@ -419,10 +414,8 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
                     return Err(ctx.err(&q("type"), "a wall takes at most one rotate motion"));
                 }
                 let axis = m.axis.ok_or_else(|| ctx.err(&q("type"), "a rotate motion needs `axis`"))?;
-                let axis = V3::from_array(ctx.finite3(&q("axis"), axis, "axis")?);
-                if axis.length() == 0.0 {
-                    return Err(ctx.err(&q("axis"), "axis must not be the zero vector"));
-                }
+                let axis = crate::math::unit_vector(V3::from_array(ctx.finite3(&q("axis"), axis, "axis")?))
+                    .ok_or_else(|| ctx.err(&q("axis"), "axis must not be the zero vector"))?;
                 let omega = match (m.angular_velocity, m.rpm) {
                     (Some(w), None) if w.is_finite() => w,
                     (None, Some(r)) if r.is_finite() => r * 2.0 * std::f64::consts::PI / 60.0,
@@ -441,10 +434,8 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
             }
             "oscillate" => {
                 let dir = m.direction.ok_or_else(|| ctx.err(&q("type"), "an oscillate motion needs `direction`"))?;
-                let dir = V3::from_array(ctx.finite3(&q("direction"), dir, "direction")?);
-                if dir.length() == 0.0 {
-                    return Err(ctx.err(&q("direction"), "direction must not be the zero vector"));
-                }
+                let dir = crate::math::unit_vector(V3::from_array(ctx.finite3(&q("direction"), dir, "direction")?))
+                    .ok_or_else(|| ctx.err(&q("direction"), "direction must not be the zero vector"))?;
                 MotionKind::Oscillate {
                     amplitude: ctx.positive(&q("amplitude"), m.amplitude.unwrap_or(f64::NAN), "amplitude")?,
                     frequency: ctx.positive(&q("frequency"), m.frequency.unwrap_or(f64::NAN), "frequency")?,

@@ -72,10 +72,8 @@ impl Region {
             "cylinder" => {
                 t.allow(&["shape", "center", "axis", "radius", "length"], "a cylinder region")?;
                 let center = t.req_vec3("center", "a cylinder region")?;
-                let axis = V3::from_array(t.req_vec3("axis", "a cylinder region")?);
-                if axis.length_squared() <= 0.0 {
-                    return Err(t.err("axis", "axis must not be the zero vector"));
-                }
+                let axis = crate::math::unit_vector(V3::from_array(t.req_vec3("axis", "a cylinder region")?))
+                    .ok_or_else(|| t.err("axis", "axis must not be the zero vector"))?;
                 Ok(Region::Cylinder {
                     center: V3::from_array(center),
                     axis: axis.normalize(),

@@ -1,0 +1,88 @@
+//! Bad input from issue 9's list (B9, B11–B14): each scene must be refused as a scene error that
+//! names the key, or (B14) accepted with the meaning the user wrote. Each case failed before.
+
+use grains_core::run::{check_time_step, floor_digits};
+use grains_core::Scene;
+
+const HEAD: &str = "[simulation]\ntime_step = 1e-5\nsteps = 10\ngravity = [0, -9.81, 0]\n\
+[[material]]\nname = \"m\"\ndensity = 2500\nnormal_stiffness = 1e4\nrestitution = 0.5\nsliding_friction = 0.3\n";
+
+fn refused(text: &str) -> String {
+    match Scene::parse(text, "bad.toml") {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn b9_a_lattice_spacing_that_overflows_the_count_is_refused_alone_or_beside_a_particle() {
+    let lattice = "[[lattice]]\nmin = [0, 0, 0]\nmax = [0.1, 0.1, 0.1]\nspacing = 1e-300\nradius = 1e-3\n";
+    let particle = "[[particle]]\nradius = 0.01\nposition = [1, 1, 1]\n";
+    for text in [format!("{HEAD}{lattice}"), format!("{HEAD}{particle}{lattice}")] {
+        let e = refused(&text);
+        assert!(e.contains("lattice[0].spacing") && e.contains("at most 50000000"), "{e}");
+    }
+}
+
+#[test]
+fn b11_the_time_step_suggested_for_a_tiny_restitution_is_itself_accepted() {
+    // e = 0.005: the damped stability limit falls below π/10·√(m/k_n); the suggestion must pass.
+    let text = format!(
+        "{}[[particle]]\nradius = 0.01\nposition = [0, 0.01, 0]\n",
+        HEAD.replace("time_step = 1e-5", "time_step = 1e-3").replace("restitution = 0.5", "restitution = 0.005")
+    );
+    let scene = Scene::parse(&text, "b11.toml").unwrap();
+    let mut warn = |_: &str| {};
+    let e = check_time_step(&scene, false, &mut warn).unwrap_err().to_string();
+    let at = e.find("use Δt ≤ ").unwrap() + "use Δt ≤ ".len();
+    let suggested: f64 = e[at..].split_whitespace().next().unwrap().parse().unwrap();
+    let again =
+        Scene::parse(&text.replace("time_step = 1e-3", &format!("time_step = {suggested:e}")), "b11.toml").unwrap();
+    assert!(check_time_step(&again, false, &mut warn).is_ok(), "suggested {suggested} s is refused: {e}");
+    assert_eq!(floor_digits(1.47269e-4, 4), 1.472e-4);
+    assert!(floor_digits(0.3, 1) <= 0.3);
+}
+
+#[test]
+fn b12_a_particle_outside_the_domain_is_a_scene_error_naming_it() {
+    let text = format!(
+        "{}[[particle]]\nradius = 0.01\nposition = [0, 5, 0]\n",
+        HEAD.replace("steps = 10\n", "steps = 10\ndomain_min = [-1, -1, -1]\ndomain_max = [1, 1, 1]\n")
+    );
+    let e = refused(&text);
+    assert!(e.contains("particle[0]") && e.contains("outside the domain box"), "{e}");
+}
+
+#[test]
+fn b13_radius_speed_spin_and_position_beyond_any_run_are_refused() {
+    for (key, value, what) in [
+        ("radius", "1e200", "radius"),
+        ("velocity", "[1e307, 0, 0]", "velocity"),
+        ("angular_velocity", "[0, 0, 1e300]", "angular_velocity"),
+        ("position", "[1e308, 0, 0]", "position"),
+    ] {
+        let mut fields = vec![("radius", "0.01"), ("position", "[0, 1, 0]")];
+        if let Some(f) = fields.iter_mut().find(|f| f.0 == key) {
+            f.1 = value;
+        } else {
+            fields.push((key, value));
+        }
+        let body: String = fields.iter().map(|(k, v)| format!("{k} = {v}\n")).collect();
+        let e = refused(&format!("{HEAD}[[particle]]\n{body}"));
+        assert!(e.contains(&format!("particle[0].{key}")) && e.contains(what) && e.contains("range"), "{key}: {e}");
+    }
+}
+
+#[test]
+fn b14_huge_and_tiny_normals_mean_their_direction() {
+    for n in ["[0, 1e200, 0]", "[0, 1e-200, 0]"] {
+        let text = format!(
+            "{HEAD}[[wall]]\npoint = [0, 0, 0]\nnormal = {n}\n[[particle]]\nradius = 0.01\nposition = [0, 0.02, 0]\n"
+        );
+        let scene = Scene::parse(&text, "b14.toml").unwrap_or_else(|e| panic!("{n}: {e}"));
+        match &scene.wall_shapes()[0] {
+            grains_core::WallShape::Plane { normal, .. } => assert_eq!(*normal, [0.0, 1.0, 0.0], "{n}"),
+            w => panic!("{w:?}"),
+        }
+    }
+}
