@@ -165,7 +165,7 @@ pub(crate) fn check(
         };
         // In floats: a spacing of 1e-300 gives counts far beyond any integer (issue 9, B9).
         let total = counts[0] * counts[1] * counts[2];
-        if !(total <= MAX_PARTICLES as f64) {
+        if total.is_nan() || total > MAX_PARTICLES as f64 {
             let shown = if total < 1e15 { format!("{total:.0}") } else { format!("{total:.3e}") };
             return Err(ctx.err(
                 &p("spacing"),
@@ -260,7 +260,7 @@ fn lattice_counts(lo: [f64; 3], hi: [f64; 3], radius: f64, spacing: f64) -> Opti
     let mut counts = [0.0; 3];
     for k in 0..3 {
         let span = hi[k] - lo[k] - 2.0 * radius;
-        if !(span >= 0.0) {
+        if span.is_nan() || span < 0.0 {
             return None;
         }
         counts[k] = (span / spacing + 1e-9).floor() + 1.0;
