@@ -1,96 +1,156 @@
 //! `grains paraview DIR`: write `DIR/view.py`, a ParaView Python script that shows the run the
 //! way the tutorial's ParaView steps do (shared/seed/dem-tutorial.txt, "Quantitative and
-//! qualitative analyses using ParaView"): the frames with their real times, Point Gaussian
-//! representation, Sphere shader preset, each sphere sized by its `radius`, coloured by the
-//! velocity magnitude over a fixed range (0 to the run's largest speed, computed here), a colour
-//! bar, a parallel view along −Z framing every particle of the whole run, and the walls as a
-//! translucent surface. `--png` and `--animation` make it render headless (pvbatch) and exit.
+//! qualitative analyses using ParaView"): the frames with their real times and an animation that
+//! snaps to them, Point Gaussian representation, Sphere shader preset, each sphere sized by its
+//! `radius`, coloured by a field ([`ColorField`], speed by default) over one fixed range for the
+//! whole run (from [`RunDir::survey`]), a colour bar titled with the unit, an axes grid in m, and
+//! the walls as translucent surfaces. The tutorial's few particles get its side view along −Z;
+//! more than [`crate::field::SMALL_RUN`] particles a three-quarter view with the walls in front
+//! left out. With `contacts.pvd` the contact network can be shown as tubes scaled by the normal
+//! force. `--png` and `--animation` make it render headless (pvbatch) and exit.
+//!
+//! The script's text is `paraview_view.py.in`, with `@NAME@` placeholders filled here.
 
-use crate::frames::{RunDir, SeriesKind, LEGACY_SERIES, PARTICLES_PVD, WALLS_PVD};
+use crate::field::{many_particles, three_quarter_direction, ColorField, RunSurvey};
+use crate::frames::{read_pvd, RunDir, SeriesKind, LEGACY_SERIES, PARTICLES_PVD, WALLS_PVD};
 use crate::PostError;
 use grains_core::output::atomic::write_atomic;
+use grains_core::output::vtp::decode_vtk_xml;
+use grains_core::WallShape;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
+
+/// The `.pvd` of the contact network, relative to the run folder.
+pub const CONTACTS_PVD: &str = "contacts.pvd";
 
 /// Options of the command.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ParaviewArgs {
     /// The run folder written by `grains run`.
     pub dir: PathBuf,
+    /// What view.py colours the particles by when it is given no --color-by (the ParaView GUI's
+    /// `--script` passes no options to the script).
+    #[arg(long, value_enum, default_value = "speed")]
+    pub color_by: ColorField,
+    /// Show the contact network (contacts.pvd, written with `[output] contacts = true`) by
+    /// default, as tubes scaled by the normal force; view.py --no-contacts hides it again.
+    #[arg(long)]
+    pub contacts: bool,
 }
 
-/// What `view.py` needs to know about a run, from all its frames.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunSummary {
-    /// Number of frames.
-    pub n_frames: usize,
-    /// Time of the first and last frame, s.
-    pub time_range: [f64; 2],
-    /// Largest particle speed |v| over all frames, m/s.
-    pub max_speed: f64,
-    /// Bounding box of the particles (centre ± radius) over all frames: min corner, m.
-    pub lo: [f64; 3],
-    /// Bounding box of the particles over all frames: max corner, m.
-    pub hi: [f64; 3],
-    /// Largest particle radius, m.
-    pub max_radius: f64,
-    /// Number of particles in the last frame.
-    pub n_particles_last: usize,
-}
-
-/// Read every frame of the run (in parallel) and summarise it for the view script.
-pub fn summarize(run: &RunDir) -> Result<RunSummary, PostError> {
-    struct Acc {
-        max_speed: f64,
-        lo: [f64; 3],
-        hi: [f64; 3],
-        max_radius: f64,
+impl ParaviewArgs {
+    /// The defaults for the run folder `dir`: colour by speed, no contact network.
+    pub fn new(dir: impl Into<PathBuf>) -> ParaviewArgs {
+        ParaviewArgs { dir: dir.into(), color_by: ColorField::Speed, contacts: false }
     }
-    let empty = || Acc { max_speed: 0.0, lo: [f64::INFINITY; 3], hi: [f64::NEG_INFINITY; 3], max_radius: 0.0 };
-    let acc = (0..run.frames.len())
-        .into_par_iter()
-        .map(|i| -> Result<Acc, PostError> {
-            let f = run.read_frame(i)?;
-            let mut a = empty();
-            for (k, x) in f.position.iter().enumerate() {
-                let r = f.radius.get(k).copied().unwrap_or(0.0);
-                let v = f.velocity.get(k).copied().unwrap_or([0.0; 3]);
-                let s = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                if s.is_finite() {
-                    a.max_speed = a.max_speed.max(s);
-                }
-                if r.is_finite() {
-                    a.max_radius = a.max_radius.max(r);
-                }
-                for ((lo, hi), &xd) in a.lo.iter_mut().zip(a.hi.iter_mut()).zip(x) {
-                    if xd.is_finite() {
-                        *lo = lo.min(xd - r);
-                        *hi = hi.max(xd + r);
-                    }
-                }
-            }
-            Ok(a)
+}
+
+/// The contact network of a run, over all its frames (`contacts.pvd`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactSurvey {
+    /// Number of contact frames.
+    pub n_frames: usize,
+    /// Most contacts in one frame.
+    pub max_contacts: usize,
+    /// Smallest and largest normal force over all frames, N (> 0 repulsive; `[0, 0]` without
+    /// contacts).
+    pub normal_force: [f64; 2],
+}
+
+/// Survey the contact network listed in `DIR/contacts.pvd`: `None` when the run wrote none.
+pub fn survey_contacts(dir: &Path) -> Result<Option<ContactSurvey>, PostError> {
+    let pvd = dir.join(CONTACTS_PVD);
+    if !pvd.is_file() {
+        return Ok(None);
+    }
+    let entries = read_pvd(&pvd)?;
+    let per = entries
+        .par_iter()
+        .map(|e| -> Result<(usize, [f64; 2]), PostError> {
+            let bytes =
+                std::fs::read(&e.path).map_err(|err| PostError::io(format!("reading {}", e.path.display()), err))?;
+            let x = decode_vtk_xml(&bytes).map_err(|err| PostError::Format { path: e.path.clone(), what: err.0 })?;
+            let f = x.array("CellData", "normal_force").map(|a| a.values.to_f64()).unwrap_or_default();
+            let r = f.iter().filter(|v| v.is_finite()).fold([f64::INFINITY, f64::NEG_INFINITY], |r, &v| {
+                [r[0].min(v), r[1].max(v)]
+            });
+            Ok((f.len(), r))
         })
-        .try_reduce(empty, |a, b| {
-            Ok(Acc {
-                max_speed: a.max_speed.max(b.max_speed),
-                lo: [0, 1, 2].map(|d| a.lo[d].min(b.lo[d])),
-                hi: [0, 1, 2].map(|d| a.hi[d].max(b.hi[d])),
-                max_radius: a.max_radius.max(b.max_radius),
-            })
-        })?;
-    let n = run.frames.len();
-    let last = run.read_frame(n - 1)?;
-    let (lo, hi) = if acc.lo[0].is_finite() { (acc.lo, acc.hi) } else { ([0.0; 3], [0.0; 3]) };
-    Ok(RunSummary {
-        n_frames: n,
-        time_range: [run.frames[0].time, run.frames[n - 1].time],
-        max_speed: acc.max_speed,
-        lo,
-        hi,
-        max_radius: acc.max_radius,
-        n_particles_last: last.len(),
-    })
+        .collect::<Result<Vec<_>, _>>()?;
+    let max_contacts = per.iter().map(|p| p.0).max().unwrap_or(0);
+    let r = per.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, p| [r[0].min(p.1[0]), r[1].max(p.1[1])]);
+    let normal_force = if r[0] <= r[1] { r } else { [0.0, 0.0] };
+    Ok(Some(ContactSurvey { n_frames: entries.len(), max_contacts, normal_force }))
+}
+
+/// The bounding box (min, max corner, m) of the walls as the walls series draws them: every file
+/// `walls.pvd` lists (the container's faces and mesh walls, at each time when walls move);
+/// `None` without a walls series or points in it.
+pub fn walls_bounds(dir: &Path) -> Result<Option<([f64; 3], [f64; 3])>, PostError> {
+    let pvd = dir.join(WALLS_PVD);
+    if !pvd.is_file() {
+        return Ok(None);
+    }
+    let mut files: Vec<PathBuf> = read_pvd(&pvd)?.into_iter().map(|e| e.path).collect();
+    files.sort();
+    files.dedup();
+    let boxes = files
+        .par_iter()
+        .map(|p| -> Result<Option<([f64; 3], [f64; 3])>, PostError> {
+            let bytes = std::fs::read(p).map_err(|err| PostError::io(format!("reading {}", p.display()), err))?;
+            let x = decode_vtk_xml(&bytes).map_err(|err| PostError::Format { path: p.clone(), what: err.0 })?;
+            let pts = x.array("Points", "Points").map(|a| a.values.to_f64()).unwrap_or_default();
+            Ok(bounds_of(pts.chunks_exact(3).map(|c| [c[0], c[1], c[2]])))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(boxes.into_iter().flatten().reduce(|a, b| union(a, b)))
+}
+
+fn bounds_of(points: impl Iterator<Item = [f64; 3]>) -> Option<([f64; 3], [f64; 3])> {
+    points
+        .filter(|p| p.iter().all(|x| x.is_finite()))
+        .map(|p| (p, p))
+        .reduce(|a, b| union(a, b))
+}
+
+fn union(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64; 3]) {
+    ([0, 1, 2].map(|d| a.0[d].min(b.0[d])), [0, 1, 2].map(|d| a.1[d].max(b.1[d])))
+}
+
+/// The view `view.py` starts with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ViewPlan {
+    /// `"side"` (along −Z, y up: the tutorial's) or `"three-quarter"`.
+    pub kind: &'static str,
+    /// Unit vector from the scene's centre towards the three-quarter camera.
+    pub direction: [f64; 3],
+    /// Up on the screen: against gravity (y when there is none).
+    pub up: [f64; 3],
+    /// The plane walls whose particle side faces away from the three-quarter camera (their
+    /// normal points away from it): left out of that view. Indices into the scene's walls.
+    pub front_walls: Vec<usize>,
+}
+
+/// The view for a run of `max_particles` particles at most in a frame, with `walls` and
+/// `gravity` (m/s²): the side view for a few particles, else the three-quarter view of
+/// [`three_quarter_direction`] with its front walls left out.
+pub fn view_plan(max_particles: usize, walls: &[WallShape], gravity: [f64; 3]) -> ViewPlan {
+    let g = (gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]).sqrt();
+    let up = if g.is_finite() && g > 0.0 { gravity.map(|x| -x / g) } else { [0.0, 1.0, 0.0] };
+    let direction = three_quarter_direction(up);
+    let front_walls = walls
+        .iter()
+        .enumerate()
+        .filter_map(|(k, w)| match w {
+            WallShape::Plane { normal, .. } => {
+                let n = (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]).sqrt();
+                let facing = (normal[0] * direction[0] + normal[1] * direction[1] + normal[2] * direction[2]) / n;
+                (n > 0.0 && facing < -1e-9).then_some(k)
+            }
+            WallShape::Mesh { .. } => None,
+        })
+        .collect();
+    ViewPlan { kind: if many_particles(max_particles) { "three-quarter" } else { "side" }, direction, up, front_walls }
 }
 
 /// The files the script opens, relative to the run folder.
@@ -100,21 +160,70 @@ pub struct ScriptInputs {
     pub particles: String,
     /// `"pvd"` or `"series"`.
     pub format: &'static str,
-    /// The velocity array's name in those files.
-    pub velocity: &'static str,
     /// The walls series, when the run has one.
     pub walls: Option<String>,
+    /// The contact network series, when the run wrote one.
+    pub contacts: Option<String>,
+    /// The fields the particle files hold, each with its array there: all of them in `.vtp`
+    /// frames; speed, angular speed and radius in legacy `.vtk` frames.
+    pub fields: Vec<(ColorField, &'static str)>,
 }
 
 /// Which files of `run` the script should open.
 pub fn script_inputs(run: &RunDir) -> ScriptInputs {
     let vtp = run.series_kind() == SeriesKind::Vtp;
+    let fields = if vtp {
+        ColorField::ALL.iter().map(|&f| (f, f.vtk_array().0)).collect()
+    } else {
+        vec![
+            (ColorField::Speed, "trans_velocity"),
+            (ColorField::AngularSpeed, "rot_velocity"),
+            (ColorField::Radius, "radius"),
+        ]
+    };
     ScriptInputs {
         particles: if vtp { PARTICLES_PVD.into() } else { LEGACY_SERIES.into() },
         format: if vtp { "pvd" } else { "series" },
-        velocity: if vtp { "velocity" } else { "trans_velocity" },
         walls: run.dir.join(WALLS_PVD).is_file().then(|| WALLS_PVD.to_string()),
+        contacts: run.dir.join(CONTACTS_PVD).is_file().then(|| CONTACTS_PVD.to_string()),
+        fields,
     }
+}
+
+/// The colour range of `field` in `view.py`: from 0 for a magnitude (speed, angular speed,
+/// force: the low end means at rest), else the run's smallest value; to the run's largest
+/// ([`RunSurvey::color_range`], never empty).
+pub fn field_range(s: &RunSurvey, field: ColorField) -> [f64; 2] {
+    let [lo, hi] = s.color_range(field);
+    if field.vtk_array().1 {
+        [lo.min(0.0), hi]
+    } else {
+        [lo, hi]
+    }
+}
+
+/// Everything `view.py` is written from.
+#[derive(Debug, Clone)]
+pub struct ScriptData<'a> {
+    /// The run's survey.
+    pub survey: &'a RunSurvey,
+    /// The files to open.
+    pub inputs: &'a ScriptInputs,
+    /// The contact network's survey, when the run wrote one.
+    pub contacts: Option<&'a ContactSurvey>,
+    /// The walls as drawn: bounding box, m.
+    pub walls_bounds: Option<([f64; 3], [f64; 3])>,
+    /// The starting view.
+    pub plan: &'a ViewPlan,
+    /// Material names, by index.
+    pub materials: Vec<String>,
+    /// The default colour field.
+    pub color_by: ColorField,
+    /// Show the contact network by default.
+    pub show_contacts: bool,
+    /// Where the run folder is now (the script's last resort if it is run from elsewhere
+    /// without `__file__`).
+    pub run_dir: &'a Path,
 }
 
 /// A Python literal for a finite float (Rust's shortest round-trip form is valid Python).
@@ -131,47 +240,147 @@ fn py_s(s: &str) -> String {
     serde_json::to_string(s).unwrap_or_else(|_| "\"\"".into())
 }
 
-/// The text of `view.py` for a run summarised as `s`, opening `inputs`; `run_dir` is where the
-/// run folder is now (the script's last resort if it is run from elsewhere without `__file__`).
-pub fn view_script(s: &RunSummary, inputs: &ScriptInputs, run_dir: &Path) -> String {
-    let walls = match &inputs.walls {
+fn py_b(b: bool) -> &'static str {
+    if b {
+        "True"
+    } else {
+        "False"
+    }
+}
+
+fn py_list(xs: &[f64]) -> String {
+    xs.iter().map(|&x| py_f(x)).collect::<Vec<_>>().join(", ")
+}
+
+/// The time label's format: enough decimals to tell two frames apart (`t = 0.123 s` for frames
+/// 1 ms apart), 0 to 9.
+pub fn time_format(time_range: [f64; 2], n_frames: usize) -> String {
+    let spacing = if n_frames > 1 { (time_range[1] - time_range[0]) / (n_frames - 1) as f64 } else { 0.0 };
+    let decimals =
+        if spacing.is_finite() && spacing > 0.0 { (-spacing.log10() - 1e-9).ceil().clamp(0.0, 9.0) as usize } else { 3 };
+    format!("t = {{time:.{decimals}f}} s")
+}
+
+/// The text of `view.py` for `data`.
+pub fn view_script(data: &ScriptData) -> String {
+    let s = data.survey;
+    let inputs = data.inputs;
+    let opt = |o: &Option<String>| match o {
         Some(w) => py_s(w),
         None => "None".into(),
     };
-    let bounds = [s.lo[0], s.hi[0], s.lo[1], s.hi[1], s.lo[2], s.hi[2]].map(py_f).join(", ");
+    let bounds = py_list(&[s.lo[0], s.hi[0], s.lo[1], s.hi[1], s.lo[2], s.hi[2]]);
+    let (flo, fhi) = match data.walls_bounds {
+        Some(w) => union((s.lo, s.hi), w),
+        None => (s.lo, s.hi),
+    };
+    let frame_bounds = py_list(&[flo[0], fhi[0], flo[1], fhi[1], flo[2], fhi[2]]);
+    let fields = inputs
+        .fields
+        .iter()
+        .map(|&(f, array)| {
+            let [lo, hi] = field_range(s, f);
+            format!(
+                "\n    {}: {{\"array\": {}, \"magnitude\": {}, \"title\": {}, \"range\": [{}, {}], \"integer\": {}}},",
+                py_s(f.name()),
+                py_s(array),
+                py_b(f.vtk_array().1),
+                py_s(f.title()),
+                py_f(lo),
+                py_f(hi),
+                py_b(f.is_integer()),
+            )
+        })
+        .collect::<String>();
+    let materials = format!("[{}]", data.materials.iter().map(|m| py_s(m)).collect::<Vec<_>>().join(", "));
+    let force_max = data.contacts.map_or(0.0, |c| c.normal_force[1].max(0.0));
+    // A tube is at most 0.4 of the largest particle radius thick, and 0.04 of it at no force.
+    let r = if s.max_radius > 0.0 { s.max_radius } else { 1e-3 };
+    let color_by = if inputs.fields.iter().any(|&(f, _)| f == data.color_by) { data.color_by } else { ColorField::Speed };
     TEMPLATE
         .replace("@VERSION@", grains_core::VERSION)
         .replace("@PARTICLES@", &py_s(&inputs.particles))
         .replace("@FORMAT@", &py_s(inputs.format))
-        .replace("@WALLS@", &walls)
-        .replace("@VELOCITY@", &py_s(inputs.velocity))
-        .replace("@MAX_SPEED@", &py_f(s.max_speed))
+        .replace("@WALLS@", &opt(&inputs.walls))
+        .replace("@CONTACTS@", &opt(&inputs.contacts))
+        .replace("@FIELDS@", &format!("{{{fields}\n}}"))
+        .replace("@COLOR_BY@", &py_s(color_by.name()))
+        .replace("@MATERIALS@", &materials)
+        .replace("@SHOW_CONTACTS@", py_b(data.show_contacts && inputs.contacts.is_some()))
+        .replace("@CONTACT_FORCE_MAX@", &py_f(force_max))
+        .replace("@TUBE_RADIUS@", &py_list(&[0.04 * r, 0.4 * r]))
         .replace("@BOUNDS@", &bounds)
+        .replace("@FRAME_BOUNDS@", &frame_bounds)
+        .replace("@VIEW@", &py_s(data.plan.kind))
+        .replace("@VIEW_DIRECTION@", &py_list(&data.plan.direction))
+        .replace("@VIEW_UP@", &py_list(&data.plan.up))
+        .replace(
+            "@FRONT_WALLS@",
+            &data.plan.front_walls.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", "),
+        )
         .replace("@MAX_RADIUS@", &py_f(s.max_radius))
         .replace("@N_FRAMES@", &s.n_frames.to_string())
-        .replace("@TIME_RANGE@", &format!("{}, {}", py_f(s.time_range[0]), py_f(s.time_range[1])))
-        .replace("@RUN_DIR@", &py_s(&run_dir.display().to_string()))
+        .replace("@TIME_RANGE@", &py_list(&s.time_range))
+        .replace("@TIME_FORMAT@", &py_s(&time_format(s.time_range, s.n_frames)))
+        .replace("@RUN_DIR@", &py_s(&data.run_dir.display().to_string()))
 }
 
 /// Run the command: write `DIR/view.py` (through a temporary file) and say how to use it.
 pub fn run(args: &ParaviewArgs) -> Result<(), PostError> {
     let run = RunDir::open(&args.dir)?;
-    let summary = summarize(&run)?;
+    let survey = run.survey()?;
     let inputs = script_inputs(&run);
+    if args.contacts && inputs.contacts.is_none() {
+        return Err(PostError::Usage(format!(
+            "--contacts: {} has no {CONTACTS_PVD} (set `contacts = true` in the scene's [output] and run it again)",
+            args.dir.display()
+        )));
+    }
+    if !inputs.fields.iter().any(|&(f, _)| f == args.color_by) {
+        return Err(PostError::Usage(format!(
+            "--color-by {}: the legacy .vtk frames hold only speed, angular-speed and radius",
+            args.color_by.name()
+        )));
+    }
+    let contacts = survey_contacts(&run.dir)?;
+    let plan = view_plan(survey.max_particles, &run.walls(), run.scene.gravity);
     let abs = std::fs::canonicalize(&args.dir).unwrap_or_else(|_| args.dir.clone());
-    let text = view_script(&summary, &inputs, &abs);
+    let data = ScriptData {
+        survey: &survey,
+        inputs: &inputs,
+        contacts: contacts.as_ref(),
+        walls_bounds: walls_bounds(&run.dir)?,
+        plan: &plan,
+        materials: run.scene.materials.iter().map(|m| m.name.clone()).collect(),
+        color_by: args.color_by,
+        show_contacts: args.contacts,
+        run_dir: &abs,
+    };
+    let text = view_script(&data);
     let out = args.dir.join("view.py");
     write_atomic(&out, text.as_bytes()).map_err(|e| PostError::io(format!("writing {}", out.display()), e))?;
+    let [_, top] = field_range(&survey, args.color_by);
     println!(
-        "wrote {}: {} frames ({} to {} s) of {}, {} particles, largest speed {:.4} m/s{}",
+        "wrote {}: {} frames ({} to {} s) of {}, {} particles, coloured by {} up to {}{}{}, {} view",
         out.display(),
-        summary.n_frames,
-        grains_core::output::display_seconds(summary.time_range[0]),
-        grains_core::output::display_seconds(summary.time_range[1]),
+        survey.n_frames,
+        grains_core::output::display_seconds(survey.time_range[0]),
+        grains_core::output::display_seconds(survey.time_range[1]),
         inputs.particles,
-        summary.n_particles_last,
-        summary.max_speed,
-        if inputs.walls.is_some() { ", walls from walls.pvd" } else { "" }
+        survey.n_particles_last,
+        args.color_by.title(),
+        display_number(top),
+        if inputs.walls.is_some() { ", walls from walls.pvd" } else { "" },
+        match &contacts {
+            Some(c) => format!(
+                ", contact network from {CONTACTS_PVD} (up to {} contacts, largest normal force {} N{})",
+                c.max_contacts,
+                display_number(c.normal_force[1]),
+                if args.contacts { ", shown" } else { ", shown with --contacts" }
+            ),
+            None => String::new(),
+        },
+        plan.kind,
     );
     println!("  interactive: paraview --script {}", out.display());
     println!("  one picture: xvfb-run -a pvbatch {} --png frame.png [--time T]", out.display());
@@ -179,310 +388,137 @@ pub fn run(args: &ParaviewArgs) -> Result<(), PostError> {
     Ok(())
 }
 
-const TEMPLATE: &str = r##"# ParaView view of a grains run, written by `grains paraview` (grains @VERSION@).
-#
-#   paraview --script view.py                         interactive, in the ParaView GUI
-#   pvpython view.py                                  interactive, in a plain render window
-#   xvfb-run -a pvbatch view.py --png out.png         the last frame (or --time T, in s), then exit
-#   xvfb-run -a pvbatch view.py --animation out.avi   every frame at 50 fps (--fps N); .ogv works
-#                                                     too, and out.png writes out.0000.png, ...
-# Other options: --size WxH (default 1280x720), --no-legend (no colour bar, axes or time).
-#
-# It does the tutorial's ParaView steps: open the frames with their real times, representation
-# Point Gaussian, shader preset Sphere, Gaussian radius = each particle's radius, colour by the
-# velocity magnitude with a fixed range 0 .. largest speed of the run, view along -Z. The files
-# are found next to this script, so the run folder can be moved. Tried with ParaView 5.11.
+/// A number for people: 4 significant digits.
+fn display_number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let v: f64 = format!("{x:.3e}").parse().unwrap_or(x);
+    format!("{v}")
+}
 
-import argparse
-import json
-import os
-import sys
-
-from paraview import simple as pv
-
-# Written by grains from the run's frames.
-PARTICLES = @PARTICLES@        # the particle series, relative to the run folder
-PARTICLES_FORMAT = @FORMAT@    # "pvd": .vtp frames; "series": legacy .vtk + .vtk.series
-WALLS = @WALLS@                # the walls series (None: no walls)
-VELOCITY = @VELOCITY@          # point array coloured by its magnitude, m/s
-RADIUS = "radius"              # point array giving each sphere's radius, m
-MAX_SPEED = @MAX_SPEED@        # m/s, the largest |velocity| over all frames
-BOUNDS = [@BOUNDS@]            # m, particles (centre +- radius) over all frames: x0 x1 y0 y1 z0 z1
-MAX_RADIUS = @MAX_RADIUS@      # m
-N_FRAMES = @N_FRAMES@
-TIME_RANGE = [@TIME_RANGE@]    # s
-RUN_DIR = @RUN_DIR@            # where the run folder was when this script was written
-
-
-class ViewError(Exception):
-    pass
-
-
-def command_line_scripts():
-    """Folders of the .py files on the command line that started this process: the ParaView
-    GUI runs `--script FILE` with neither __file__ nor sys.argv set (ParaView 5.11)."""
-    try:
-        with open("/proc/self/cmdline", "rb") as fh:
-            args = [a.decode("utf-8", "replace") for a in fh.read().split(b"\0") if a]
-    except OSError:
-        args = list(getattr(sys, "orig_argv", None) or [])
-    found = []
-    for i, a in enumerate(args):
-        if a.startswith("--script="):
-            a = a[len("--script="):]
-        elif a == "--script" and i + 1 < len(args):
-            a = args[i + 1]
-        if a.endswith(".py") and os.path.isfile(a):
-            found.append(os.path.dirname(os.path.abspath(a)))
-    return found
-
-
-def run_dir():
-    """The run folder: this script's folder, else the current folder, else where it was."""
-    here = globals().get("__file__")
-    candidates = [os.path.dirname(os.path.abspath(here))] if here else []
-    candidates += command_line_scripts() + [os.getcwd(), RUN_DIR]
-    for d in candidates:
-        if os.path.isfile(os.path.join(d, PARTICLES)):
-            return d
-    raise ViewError("cannot find %s next to this script, in the current folder (%s) or where "
-                    "the run was written (%s)" % (PARTICLES, os.getcwd(), RUN_DIR))
-
-
-def parse_args():
-    ap = argparse.ArgumentParser(prog="view.py", description="Show a grains run in ParaView.")
-    ap.add_argument("--png", help="render one frame to this PNG file and exit")
-    ap.add_argument("--time", type=float, help="time of that frame, s (default: the last)")
-    ap.add_argument("--animation", help="save every frame: .avi, .ogv or .png (a PNG series)")
-    ap.add_argument("--fps", type=int, default=50, help="animation frame rate, 1/s (default 50)")
-    ap.add_argument("--size", default="1280x720", help="image size WxH (default 1280x720)")
-    ap.add_argument("--no-legend", action="store_true", help="no colour bar, axes or time label")
-    argv = [a for a in getattr(sys, "argv", [])[1:] if a]
-    return ap.parse_args(argv)
-
-
-def timesteps(source):
-    source.UpdatePipelineInformation()
-    t = source.TimestepValues
-    if t is None:
-        return []
-    try:
-        return [float(x) for x in t]
-    except TypeError:  # ParaView gives a bare float for a single time step
-        return [float(t)]
-
-
-def build(view, legend, gui):
-    d = run_dir()
-    path = os.path.join(d, PARTICLES)
-    if PARTICLES_FORMAT == "pvd":
-        particles = pv.PVDReader(registrationName="particles", FileName=path)
-    else:
-        particles = pv.OpenDataFile(path)
-        pv.RenameSource("particles", particles)
-    times = timesteps(particles)
-
-    disp = pv.Show(particles, view)
-    disp.SetRepresentationType("Point Gaussian")
-    disp.ShaderPreset = "Sphere"
-    # Each splat's radius is the `radius` array itself (not mapped through a transfer function).
-    disp.ScaleByArray = 1
-    if "SetScaleArray" in disp.ListProperties():
-        disp.SetScaleArray = ["POINTS", RADIUS]
-    else:
-        disp.ScaleArray = ["POINTS", RADIUS]
-    disp.UseScaleFunction = 0
-    disp.GaussianRadius = 1.0
-
-    pv.ColorBy(disp, ("POINTS", VELOCITY, "Magnitude"))
-    lut = pv.GetColorTransferFunction(VELOCITY)
-    lut.AutomaticRescaleRangeMode = "Never"
-    top = MAX_SPEED if MAX_SPEED > 0 else 1e-9
-    lut.RescaleTransferFunction(0.0, top)
-    pv.GetOpacityTransferFunction(VELOCITY).RescaleTransferFunction(0.0, top)
-    bar = pv.GetScalarBar(lut, view)
-    bar.Title = "speed"
-    bar.ComponentTitle = "(m/s)"
-    disp.SetScalarBarVisibility(view, legend)
-
-    if WALLS and os.path.isfile(os.path.join(d, WALLS)):
-        walls = pv.PVDReader(registrationName="walls", FileName=os.path.join(d, WALLS))
-        wd = pv.Show(walls, view)
-        # Back faces culled: a wall is seen only from the particles' side, so the front wall
-        # of a box does not veil what is inside.
-        wd.SetRepresentationType("Surface")
-        pv.ColorBy(wd, None)
-        wd.AmbientColor = [0.8, 0.8, 0.85]
-        wd.DiffuseColor = [0.8, 0.8, 0.85]
-        wd.Opacity = 0.3
-        wd.BackfaceRepresentation = "Cull Backface"
-        # The walls' outlines as lines: a wall seen edge-on (the floor, looking along -Z)
-        # draws no surface at all, but its outline still shows as a line.
-        outline = pv.ExtractEdges(registrationName="wall outlines", Input=walls)
-        od = pv.Show(outline, view)
-        pv.ColorBy(od, None)
-        od.AmbientColor = [0.9, 0.9, 0.9]
-        od.DiffuseColor = [0.9, 0.9, 0.9]
-        od.LineWidth = 2.0
-
-    if legend:
-        label = pv.AnnotateTimeFilter(particles, registrationName="time")
-        label.Format = "t = {time:.4f} s"
-        ld = pv.Show(label, view)
-        ld.FontSize = 14
-        ld.WindowLocation = "Upper Left Corner"
-    view.OrientationAxesVisibility = 1 if legend else 0
-
-    if not gui:
-        # The GUI snaps its animation to the data's time steps by itself, and in ParaView 5.11
-        # this call never returns when made from a GUI --script.
-        scene = pv.GetAnimationScene()
-        scene.UpdateAnimationUsingDataTimeSteps()
-        scene.PlayMode = "Snap To TimeSteps"
-    return particles, times
-
-
-def frame_camera(view, legend):
-    """Parallel projection along -Z (y up) framing every particle of the whole run; with the
-    legend, the particles keep to the left 80 % of the width, clear of the colour bar."""
-    c = [(BOUNDS[0] + BOUNDS[1]) / 2, (BOUNDS[2] + BOUNDS[3]) / 2, (BOUNDS[4] + BOUNDS[5]) / 2]
-    hx = (BOUNDS[1] - BOUNDS[0]) / 2
-    hy = (BOUNDS[3] - BOUNDS[2]) / 2
-    hz = (BOUNDS[5] - BOUNDS[4]) / 2
-    w, h = [int(x) for x in view.ViewSize]
-    aspect = float(w) / h if w > 0 and h > 0 else 16.0 / 9.0
-    usable = 0.8 if legend else 1.0
-    scale = max(hy, hx / (aspect * usable), MAX_RADIUS, 1e-9) * 1.08
-    # Half the view's width is scale * aspect; shift so the content's centre sits in the
-    # middle of the usable strip.
-    c = [c[0] + scale * aspect * (1.0 - usable), c[1], c[2]]
-    view.CameraFocalPoint = c
-    view.CameraPosition = [c[0], c[1], c[2] + max(10 * hz, 4 * scale)]
-    view.CameraViewUp = [0.0, 1.0, 0.0]
-    view.CameraParallelProjection = 1
-    view.CameraParallelScale = scale
-    return c, scale
-
-
-def go_to(times, t):
-    """Show the frame nearest to time t (s); returns its time."""
-    scene = pv.GetAnimationScene()
-    if not times:
-        return None
-    best = min(times, key=lambda x: abs(x - t))
-    scene.AnimationTime = best
-    return best
-
-
-def main():
-    args = parse_args()
-    batch = bool(args.png or args.animation)
-    try:
-        show(args, batch)
-    except ViewError as e:
-        sys.stderr.write("view.py: %s\n" % e)
-        if batch:
-            sys.exit(1)  # in the GUI, an exit would close ParaView: the message is enough
-
-
-def show(args, batch):
-    w, h = [int(x) for x in args.size.lower().split("x")]
-    view = None if batch else pv.GetActiveView()
-    gui = view is not None
-    if view is None:
-        view = pv.CreateView("RenderView")
-        view.ViewSize = [w, h]
-    pv.SetActiveView(view)
-    legend = not args.no_legend
-    particles, times = build(view, legend, gui)
-    t_show = times[-1] if times else None
-    if args.time is not None:
-        t_show = args.time
-    elif not batch and times:
-        t_show = times[0]
-    if gui:
-        # The GUI opens at the first frame; setting the animation time from a GUI --script
-        # never returns in ParaView 5.11.
-        pass
-    elif t_show is not None:
-        t_show = go_to(times, t_show)
-    # paraview.simple.Render() resets the camera on a view's first render: render, then frame.
-    pv.Render(view)
-    center, scale = frame_camera(view, legend)
-    pv.Render(view)
-    info = {"particles": PARTICLES, "n_timesteps": len(times),
-            "time_first": times[0] if times else None, "time_last": times[-1] if times else None,
-            "time": t_show, "color_by": [VELOCITY, "Magnitude"], "lut_range": [0.0, MAX_SPEED],
-            "camera_center": center, "parallel_scale": scale, "view_size": [w, h],
-            "paraview_version": str(pv.GetParaViewVersion())}
-    if args.png:
-        pv.SaveScreenshot(args.png, view, ImageResolution=[w, h])
-        info["png"] = os.path.abspath(args.png)
-    if args.animation:
-        pv.SaveAnimation(args.animation, view, ImageResolution=[w, h], FrameRate=args.fps)
-        info["animation"] = os.path.abspath(args.animation)
-        info["fps"] = args.fps
-    if batch:
-        print("VIEW_JSON: " + json.dumps(info))
-        sys.stdout.flush()
-    elif not gui:
-        pv.Interact(view)
-
-
-main()
-"##;
+const TEMPLATE: &str = include_str!("paraview_view.py.in");
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::frames::testdata::{temp_dir, write_run};
+    use grains_core::output::vtp::{encode_contacts_vtp, write_pvd};
+    use grains_core::ContactFrame;
 
-    /// The synthetic run of `testdata::write_run` with 5 frames: speeds 0.2, 0.5, 0.6, 0.5,
-    /// 0.2 m/s (0.2 + 0.1·k·(4 − k)), so the largest is 0.6 at the middle frame; one particle of
-    /// radius 0.01 at x = 0.01·k, y = 0.01, z = 0: bounds x −0.01..0.05, y 0..0.02, z −0.01..0.01.
-    fn check_summary(s: &RunSummary) {
-        assert_eq!(s.n_frames, 5);
-        assert!((s.max_speed - 0.6).abs() < 1e-12, "max speed {}", s.max_speed);
-        let want_lo = [-0.01, 0.0, -0.01];
-        let want_hi = [0.05, 0.02, 0.01];
-        for d in 0..3 {
-            assert!((s.lo[d] - want_lo[d]).abs() < 1e-12, "lo {:?}", s.lo);
-            assert!((s.hi[d] - want_hi[d]).abs() < 1e-12, "hi {:?}", s.hi);
-        }
-        assert_eq!(s.time_range, [0.0, 0.004]);
-        assert_eq!(s.max_radius, 0.01);
+    /// The value of the one-line assignment `NAME = value` in the script.
+    fn assigned<'a>(text: &'a str, name: &str) -> &'a str {
+        let key = format!("{name} = ");
+        let line = text.lines().find(|l| l.starts_with(&key)).unwrap_or_else(|| panic!("no {name} in view.py"));
+        let v = &line[key.len()..];
+        v[..v.find("  #").unwrap_or(v.len())].trim()
     }
 
+    fn floats(list: &str) -> Vec<f64> {
+        list.trim_matches(|c| c == '[' || c == ']')
+            .split(',')
+            .filter(|x| !x.trim().is_empty())
+            .map(|x| x.trim().parse().unwrap())
+            .collect()
+    }
+
+    /// The baked colour range and title of field `name` in FIELDS.
+    fn field_entry(text: &str, name: &str) -> Option<([f64; 2], String)> {
+        let key = format!("    \"{name}\": {{");
+        let line = text.lines().find(|l| l.starts_with(&key))?;
+        let r = &line[line.find("\"range\": [").unwrap() + 10..];
+        let r = floats(&r[..r.find(']').unwrap()]);
+        let t = &line[line.find("\"title\": \"").unwrap() + 10..];
+        Some(([r[0], r[1]], t[..t.find('"').unwrap()].to_string()))
+    }
+
+    fn write_view(d: &Path) -> String {
+        run(&ParaviewArgs::new(d)).unwrap();
+        std::fs::read_to_string(d.join("view.py")).unwrap()
+    }
+
+    /// The synthetic run of `testdata::write_run` with 5 frames k = 0..4: speeds 0.2 + 0.1·k·(4 − k)
+    /// m/s (0.2 … 0.6), angular speed that over r = 0.01 m (20 … 60 rad/s), force 0.0981 N, one
+    /// contact, material 0, id 0, radius 0.01 m; one particle at x = 0.01·k, y = 0.01, z = 0:
+    /// bounds x −0.01..0.05, y 0..0.02, z −0.01..0.01; times 0.001·k s.
     #[test]
-    fn script_for_a_vtp_run() {
+    fn script_for_a_vtp_run_bakes_every_fields_run_range() {
         let d = temp_dir("pv-vtp");
         write_run(&d, 5, true);
-        run(&ParaviewArgs { dir: d.clone() }).unwrap();
-        let text = std::fs::read_to_string(d.join("view.py")).unwrap();
-        assert!(text.contains("PARTICLES = \"particles.pvd\" "));
-        assert!(text.contains("PARTICLES_FORMAT = \"pvd\" "));
-        assert!(text.contains("WALLS = \"walls.pvd\" "));
-        assert!(text.contains("VELOCITY = \"velocity\" "));
-        // The largest speed over all frames, 0.6 m/s, baked in as the colour range top.
-        let line = text.lines().find(|l| l.starts_with("MAX_SPEED = ")).unwrap();
-        let v: f64 = line["MAX_SPEED = ".len()..].split_whitespace().next().unwrap().parse().unwrap();
-        assert!((v - 0.6).abs() < 1e-12, "{line}");
-        assert!(text.contains("N_FRAMES = 5\n"));
+        let text = write_view(&d);
+        assert_eq!(assigned(&text, "PARTICLES"), "\"particles.pvd\"");
+        assert_eq!(assigned(&text, "PARTICLES_FORMAT"), "\"pvd\"");
+        assert_eq!(assigned(&text, "WALLS"), "\"walls.pvd\"");
+        assert_eq!(assigned(&text, "CONTACTS"), "None");
+        assert_eq!(assigned(&text, "COLOR_BY"), "\"speed\"");
+        assert_eq!(assigned(&text, "N_FRAMES"), "5");
+        // Magnitudes from 0 (at rest) to the run's largest; other fields over their run range,
+        // widened when constant ([0, v], or [0, 1] at 0). Tolerance 1e-12 (exact arithmetic).
+        let want: [(&str, [f64; 2], &str); 7] = [
+            ("speed", [0.0, 0.6], "speed (m/s)"),
+            ("angular-speed", [0.0, 60.0], "angular speed (rad/s)"),
+            ("contacts", [0.0, 1.0], "contacts"),
+            ("force", [0.0, 0.0981], "contact force (N)"),
+            ("material", [0.0, 1.0], "material"),
+            ("id", [0.0, 1.0], "id"),
+            ("radius", [0.0, 0.01], "radius (m)"),
+        ];
+        for (name, range, title) in want {
+            let (r, t) = field_entry(&text, name).unwrap_or_else(|| panic!("no field {name}"));
+            assert!((r[0] - range[0]).abs() < 1e-12 && (r[1] - range[1]).abs() < 1e-12, "{name}: {r:?}, want {range:?}");
+            assert_eq!(t, title);
+        }
+        let b = floats(assigned(&text, "BOUNDS"));
+        for (x, w) in b.iter().zip([-0.01, 0.05, 0.0, 0.02, -0.01, 0.01]) {
+            assert!((x - w).abs() < 1e-12, "bounds {b:?}");
+        }
+        assert_eq!(assigned(&text, "TIME_RANGE"), "[0.0, 0.004]");
+        assert_eq!(assigned(&text, "MATERIALS"), "[\"tutorial\"]");
+        // One particle: the tutorial's side view; no walls left out.
+        assert_eq!(assigned(&text, "VIEW"), "\"side\"");
+        assert_eq!(assigned(&text, "FRONT_WALLS"), "[]");
         // The Point Gaussian settings of the clients README.
         for s in ["\"Point Gaussian\"", "ShaderPreset = \"Sphere\"", "UseScaleFunction = 0", "GaussianRadius = 1.0"] {
             assert!(text.contains(s), "missing {s}");
         }
         assert!(!d.join(".view.py.tmp").exists());
-        let run = RunDir::open(&d).unwrap();
-        check_summary(&summarize(&run).unwrap());
         let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// The GUI's animation scene starts in "Sequence" mode with 10 frames: the script must set
+    /// "Snap To TimeSteps" in the GUI too, not only in pvbatch (the real GUI check is
+    /// scripts/realtools/paraview.sh).
+    #[test]
+    fn the_animation_snaps_to_the_data_time_steps_in_the_gui_too() {
+        let lines: Vec<&str> = TEMPLATE.lines().collect();
+        let k = lines.iter().position(|l| l.trim() == "scene.PlayMode = \"Snap To TimeSteps\"").expect("PlayMode");
+        let indent = |l: &str| l.len() - l.trim_start().len();
+        // Not inside a `if not gui:` block: the nearest less-indented line above is not one.
+        let above = lines[..k].iter().rev().find(|l| !l.trim().is_empty() && indent(l) < indent(lines[k])).unwrap();
+        let conditional = above.trim_start().starts_with("if ") || above.trim_start().starts_with("else");
+        assert!(!conditional, "PlayMode set only under `{}`", above.trim());
+    }
+
+    /// Times for people: the time label has as many decimals as tell frames apart, and the
+    /// script's messages format times with 12 significant digits (0.3, not 0.30000000000000004).
+    #[test]
+    fn times_for_people() {
+        assert_eq!(time_format([0.0, 0.299], 300), "t = {time:.3f} s");
+        assert_eq!(time_format([0.0, 2.0], 21), "t = {time:.1f} s");
+        assert_eq!(time_format([0.0, 0.0], 1), "t = {time:.3f} s");
+        assert!(TEMPLATE.contains("return \"%.12g\" % t"));
+        // Python's "%.12g" of 0.1 + 0.2 is what Rust's display_seconds gives.
+        assert_eq!(grains_core::output::display_seconds(0.1 + 0.2), "0.3");
+        assert_eq!(display_number(0.30000000000000004), "0.3");
+        assert_eq!(display_number(0.123456), "0.1235");
     }
 
     /// Mesh walls need nothing of their own: the walls series is read with a PVDReader and its
     /// polygons (quads or triangles alike) shown as a surface. A run whose walls file holds one
-    /// mesh of two triangles gets the same walls block, and that file holds 2 polygons.
+    /// mesh of two triangles gets the same walls block, and the framing box takes in the mesh
+    /// (0.1 m square at y = 0), beyond the particles.
     #[test]
-    fn mesh_walls_are_shown_as_a_surface() {
+    fn mesh_walls_are_shown_as_a_surface_and_framed() {
         use grains_core::output::vtp::{decode_vtk_xml, write_walls_vtp};
         let d = temp_dir("pv-mesh");
         write_run(&d, 2, true);
@@ -501,11 +537,17 @@ mod tests {
         }
         let x = decode_vtk_xml(&std::fs::read(d.join("walls/walls_0000.vtp")).unwrap()).unwrap();
         assert_eq!(x.array("Polys", "offsets").unwrap().values.len(), 2);
-        run(&ParaviewArgs { dir: d.clone() }).unwrap();
-        let text = std::fs::read_to_string(d.join("view.py")).unwrap();
-        assert!(text.contains("WALLS = \"walls.pvd\" "));
+        assert_eq!(walls_bounds(&d).unwrap(), Some(([0.0; 3], [0.1, 0.0, 0.1])));
+        let text = write_view(&d);
+        assert_eq!(assigned(&text, "WALLS"), "\"walls.pvd\"");
         let block = &text[text.find("pv.PVDReader(registrationName=\"walls\"").expect("walls reader")..];
         assert!(block.contains("wd.SetRepresentationType(\"Surface\")"), "walls not shown as a surface");
+        // Particles x −0.01..0.01, y 0..0.02, z −0.01..0.01 (frames 0, 1: x up to 0.02) and the
+        // mesh 0..0.1 in x and z.
+        let fb = floats(assigned(&text, "FRAME_BOUNDS"));
+        for (x, w) in fb.iter().zip([-0.01, 0.1, 0.0, 0.02, -0.01, 0.1]) {
+            assert!((x - w).abs() < 1e-12, "frame bounds {fb:?}");
+        }
         let _ = std::fs::remove_dir_all(&d);
     }
 
@@ -513,15 +555,116 @@ mod tests {
     fn script_for_a_legacy_run() {
         let d = temp_dir("pv-legacy");
         write_run(&d, 5, false);
-        run(&ParaviewArgs { dir: d.clone() }).unwrap();
-        let text = std::fs::read_to_string(d.join("view.py")).unwrap();
-        assert!(text.contains("PARTICLES = \"output/ptcl.vtk.series\" "));
-        assert!(text.contains("PARTICLES_FORMAT = \"series\" "));
-        assert!(text.contains("VELOCITY = \"trans_velocity\" "));
-        assert!(text.contains("WALLS = None "));
-        let run = RunDir::open(&d).unwrap();
-        check_summary(&summarize(&run).unwrap());
+        let text = write_view(&d);
+        assert_eq!(assigned(&text, "PARTICLES"), "\"output/ptcl.vtk.series\"");
+        assert_eq!(assigned(&text, "PARTICLES_FORMAT"), "\"series\"");
+        assert_eq!(assigned(&text, "WALLS"), "None");
+        assert!(text.contains("\"speed\": {\"array\": \"trans_velocity\""));
+        assert!(text.contains("\"angular-speed\": {\"array\": \"rot_velocity\""));
+        // The legacy files hold no force, contacts, material or id.
+        for f in ["force", "contacts", "material", "id"] {
+            assert!(field_entry(&text, f).is_none(), "{f} offered for legacy frames");
+        }
+        let (r, _) = field_entry(&text, "speed").unwrap();
+        assert!((r[1] - 0.6).abs() < 1e-12, "{r:?}");
+        let mut a = ParaviewArgs::new(&d);
+        a.color_by = ColorField::Force;
+        assert!(matches!(run(&a), Err(PostError::Usage(_))));
         let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// Two contacts per frame with normal forces (0.5 + k, −0.2) N in frame k: the largest
+    /// normal force over the run, 4.5 N at k = 4, is baked in as the top of the tubes' scale.
+    #[test]
+    fn the_contact_network_is_found_and_its_force_range_baked() {
+        let d = temp_dir("pv-contacts");
+        write_run(&d, 5, true);
+        // --contacts without a network is a usage error.
+        let mut a = ParaviewArgs::new(&d);
+        a.contacts = true;
+        assert!(matches!(run(&a), Err(PostError::Usage(_))));
+        std::fs::create_dir_all(d.join("contacts")).unwrap();
+        let mut entries = Vec::new();
+        for k in 0..5 {
+            let c = ContactFrame {
+                step: 100 * k as u64,
+                time: k as f64 * 0.001,
+                ids: vec![[0, 1], [1, 2]],
+                ends: vec![[[0.0; 3], [0.02, 0.0, 0.0]], [[0.02, 0.0, 0.0], [0.04, 0.0, 0.0]]],
+                normal_force: vec![0.5 + k as f64, -0.2],
+                tangential_force: vec![0.1, 0.0],
+                force: vec![[-(0.5 + k as f64), 0.0, 0.0], [0.2, 0.0, 0.0]],
+                overlap: vec![1e-4, -1e-5],
+                sliding: vec![0, 1],
+            };
+            let mut buf = Vec::new();
+            encode_contacts_vtp(&c, k % 2 == 1, &mut buf);
+            let p = format!("contacts/contacts_{k:04}.vtp");
+            std::fs::write(d.join(&p), buf).unwrap();
+            entries.push((c.time, p));
+        }
+        write_pvd(&d.join(CONTACTS_PVD), &entries).unwrap();
+        let s = survey_contacts(&d).unwrap().unwrap();
+        assert_eq!((s.n_frames, s.max_contacts), (5, 2));
+        assert!((s.normal_force[0] + 0.2).abs() < 1e-12 && (s.normal_force[1] - 4.5).abs() < 1e-12, "{s:?}");
+        let text = write_view(&d);
+        assert_eq!(assigned(&text, "CONTACTS"), "\"contacts.pvd\"");
+        assert_eq!(assigned(&text, "SHOW_CONTACTS"), "False");
+        assert_eq!(assigned(&text, "CONTACT_FORCE_MAX"), "4.5");
+        // Tubes from 0.04 to 0.4 of the largest particle radius (0.01 m).
+        let tr = floats(assigned(&text, "TUBE_RADIUS"));
+        assert!((tr[0] - 4e-4).abs() < 1e-15 && (tr[1] - 4e-3).abs() < 1e-15, "{tr:?}");
+        run(&a).unwrap();
+        let text = std::fs::read_to_string(d.join("view.py")).unwrap();
+        assert_eq!(assigned(&text, "SHOW_CONTACTS"), "True");
+        // The tubes take their radius from the normal force (Tube filter, By Absolute Scalar).
+        for s in ["pv.Tube(", "VaryRadius = \"By Absolute Scalar\"", "normal_force"] {
+            assert!(text.contains(s), "missing {s}");
+        }
+        assert!(survey_contacts(&temp_dir("pv-nocontacts")).unwrap().is_none());
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// The box of scripts/realtools/paraview.sh: planes with normals +y (floor), −y (lid), +x,
+    /// −x, +z, −z, gravity −y. The three-quarter camera looks from +x, +y, +z (30° up, 35° from
+    /// +z towards +x), so the lid, the right wall (−x) and the front wall (−z) turn their
+    /// particle side away from it: left out. With z up (the drum's gravity −z) the camera is on
+    /// the −y side: the walls with normals −x, +y and −z are the front ones. Meshes are never
+    /// left out (their back faces are culled triangle by triangle).
+    #[test]
+    fn many_particles_get_the_three_quarter_view_without_the_front_walls() {
+        let plane = |n: [f64; 3]| WallShape::Plane { point: [0.0; 3], normal: n };
+        let normals = [[0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+        let walls: Vec<WallShape> = normals.iter().map(|&n| plane(n)).collect();
+        let p = view_plan(1000, &walls, [0.0, -9.81, 0.0]);
+        assert_eq!(p.kind, "three-quarter");
+        assert_eq!(p.front_walls, vec![1, 3, 5]);
+        assert_eq!(p.up, [0.0, 1.0, 0.0]);
+        let (el, az) = (30f64.to_radians(), 35f64.to_radians());
+        let want = [el.cos() * az.sin(), el.sin(), el.cos() * az.cos()];
+        for k in 0..3 {
+            assert!((p.direction[k] - want[k]).abs() < 1e-12, "{:?}", p.direction);
+        }
+        // The tutorial: one particle, side view; its floor is edge-on to the camera, not in front.
+        let t = view_plan(1, &walls[..1], [0.0, -9.81, 0.0]);
+        assert_eq!(t.kind, "side");
+        assert!(t.front_walls.is_empty());
+        let normals_z = [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+        let mut walls_z: Vec<WallShape> = normals_z.iter().map(|&n| plane(n)).collect();
+        walls_z.push(WallShape::Mesh { vertices: vec![[0.0; 3]; 3], triangles: vec![[0, 1, 2]] });
+        let z = view_plan(11, &walls_z, [0.0, 0.0, -9.81]);
+        assert_eq!(z.front_walls, vec![1, 2, 5]);
+        assert_eq!(z.up, [0.0, 0.0, 1.0]);
+        // No gravity: y up.
+        assert_eq!(view_plan(11, &[], [0.0; 3]).up, [0.0, 1.0, 0.0]);
+    }
+
+    /// The script sets the axes grid with titles in m over the framing box.
+    #[test]
+    fn axes_grid_in_metres() {
+        for s in ["grid.ShowGrid = 1", "grid.XTitle = \"x (m)\"", "grid.YTitle = \"y (m)\"", "grid.ZTitle = \"z (m)\"", "grid.CustomBounds = FRAME_BOUNDS"] {
+            assert!(TEMPLATE.contains(s), "missing {s}");
+        }
     }
 
     #[test]
@@ -530,11 +673,12 @@ mod tests {
         assert_eq!(py_f(1e-5), "1e-5");
         assert_eq!(py_f(f64::NAN), "0.0");
         assert_eq!(py_s("a\"b\\c"), r#""a\"b\\c""#);
+        assert_eq!(py_list(&[1.0, 0.25]), "1.0, 0.25");
     }
 
     #[test]
     fn missing_folder_is_an_error() {
         let d = temp_dir("pv-missing").join("nope");
-        assert!(matches!(run(&ParaviewArgs { dir: d }), Err(PostError::Missing { .. })));
+        assert!(matches!(run(&ParaviewArgs::new(d)), Err(PostError::Missing { .. })));
     }
 }
