@@ -281,7 +281,7 @@ for name, want in (("tut_first", "red"), ("tut_last", "blue")):
     # The sphere's radius in pixels: r / (parallel scale = half the view height in m) · h/2.
     r_px = 0.01 / v["parallel_scale"] * h / 2
     area = math.pi * r_px ** 2
-    print("  %s: t = %s s, %dx%d, background %s, %d coloured pixels, disc of r = %.1f px: %.0f px, "
+    print("  %s: t = %.12g s, %dx%d, background %s, %d coloured pixels, disc of r = %.1f px: %.0f px, "
           "mean colour (%.0f, %.0f, %.0f)" % (name, v["time"], w, h, bg, n, r_px, area, *mean))
     # The Sphere shader darkens the rim to black, which the saturation test leaves out.
     check(0.4 * area <= n <= 1.05 * area, "%s: coloured area %d px is 40–105 %% of the disc's %.0f px" % (name, n, area))
@@ -294,7 +294,7 @@ for name, want in (("tut_first", "red"), ("tut_last", "blue")):
 print("== 1,000-particle picture (%s)" % BOX)
 v = load(T + "/box_last.json")
 (w, h), bg, n, mean = sphere_pixels(T + "/box_last.png")
-print("  box_last: t = %s s, %d coloured pixels of %d (%.1f %%), colour range 0 .. %.4g m/s"
+print("  box_last: t = %.12g s, %d coloured pixels of %d (%.1f %%), colour range 0 .. %.4g m/s"
       % (v["time"], n, w * h, 100.0 * n / (w * h), v["lut_range"][1]))
 check(n > 0.05 * w * h, "box_last: coloured spheres cover more than 5 % of the picture")
 
@@ -421,8 +421,11 @@ for name in ("tut_legend", "tut_last"):
     check(v.get("walls_shown") == [0], "%s: the floor is drawn" % name)
 b_tut = baked(TUT)
 g = load(T + "/tut_legend.json")["axes_grid"]
-check(g["visible"] == 1 and g["titles"] == ["x (m)", "y (m)", "z (m)"] and all(close(a, b, 1e-12) for a, b in zip(g["bounds"], b_tut["FRAME_BOUNDS"])),
-      "tutorial: axes grid with titles in m over the framing box %s" % ["%.4g" % x for x in b_tut["FRAME_BOUNDS"]])
+check(g["visible"] == 1 and g["titles"] == ["x (m)", "y (m)", "z (m)"] and all(close(a, b, 1e-12) for a, b in zip(g["bounds"], b_tut["BOUNDS"])),
+      "tutorial: axes grid with titles in m over the particles' box %s" % ["%.4g" % x for x in b_tut["BOUNDS"]])
+g = load(T + "/box_legend.json")["axes_grid"]
+check(g["visible"] == 1 and g["titles"] == ["x (m)", "y (m)", "z (m)"] and all(close(a, b, 1e-12) for a, b in zip(g["bounds"], baked(BOX)["FRAME_BOUNDS"])),
+      "box: axes grid with titles in m over the framing box (particles and walls)")
 check(load(T + "/tut_last.json")["axes_grid"]["visible"] == 0, "tutorial --no-legend: no axes grid")
 
 print("== the box's three-quarter view (%s)" % BOX)
@@ -556,9 +559,10 @@ for label, d_, key in (("tutorial", TUT, "tut"), ("box", BOX, "box")):
     else:
         print("  note %s: no sliding contact in the checked steps" % label)
     bk = baked(d_)
-    check(close(bk["CONTACT_FORCE_MAX"], c["cell_array_ranges_all"]["normal_force"][1], 1e-12),
-          "%s: view.py's tube scale tops at the run's largest normal force %.6g N (ParaView: %.6g N)"
-          % (label, bk["CONTACT_FORCE_MAX"], c["cell_array_ranges_all"]["normal_force"][1]))
+    check(close(bk["CONTACT_FORCE_MAX"], c["normal_force_p99_max"], 1e-12),
+          "%s: view.py's tube scale tops at the largest 99th percentile of a frame's normal forces, %.6g N "
+          "(ParaView: %.6g N; largest force %.6g N)"
+          % (label, bk["CONTACT_FORCE_MAX"], c["normal_force_p99_max"], c["cell_array_ranges_all"]["normal_force"][1]))
     if key != "box":
         continue
     v = load(T + "/box_contacts.json")

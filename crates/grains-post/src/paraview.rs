@@ -11,7 +11,7 @@
 //!
 //! The script's text is `paraview_view.py.in`, with `@NAME@` placeholders filled here.
 
-use crate::field::{many_particles, three_quarter_direction, ColorField, RunSurvey};
+use crate::field::{many_particles, three_quarter_direction, ColorField, RunSurvey, SMALL_RUN};
 use crate::frames::{read_pvd, RunDir, SeriesKind, LEGACY_SERIES, PARTICLES_PVD, WALLS_PVD};
 use crate::PostError;
 use grains_core::output::atomic::write_atomic;
@@ -55,6 +55,22 @@ pub struct ContactSurvey {
     /// Smallest and largest normal force over all frames, N (> 0 repulsive; `[0, 0]` without
     /// contacts).
     pub normal_force: [f64; 2],
+    /// The tubes' scale: the largest over all frames of each frame's 99th percentile of the
+    /// normal force ([`percentile_99`]), N; 0 without contacts. A few impacts would otherwise
+    /// set the scale and leave every other tube hair-thin.
+    pub force_scale: f64,
+}
+
+/// The 99th percentile of `values`: the value at index ⌊0.99·(n − 1)⌋ once sorted (the largest
+/// for fewer than 101 values); `None` when empty. Non-finite values are left out.
+pub fn percentile_99(values: &[f64]) -> Option<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    let k = (0.99 * (v.len() - 1) as f64).floor() as usize;
+    let (_, x, _) = v.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+    Some(*x)
 }
 
 /// Survey the contact network listed in `DIR/contacts.pvd`: `None` when the run wrote none.
@@ -66,7 +82,7 @@ pub fn survey_contacts(dir: &Path) -> Result<Option<ContactSurvey>, PostError> {
     let entries = read_pvd(&pvd)?;
     let per = entries
         .par_iter()
-        .map(|e| -> Result<(usize, [f64; 2]), PostError> {
+        .map(|e| -> Result<(usize, [f64; 2], f64), PostError> {
             let bytes =
                 std::fs::read(&e.path).map_err(|err| PostError::io(format!("reading {}", e.path.display()), err))?;
             let x = decode_vtk_xml(&bytes).map_err(|err| PostError::Format { path: e.path.clone(), what: err.0 })?;
@@ -74,13 +90,14 @@ pub fn survey_contacts(dir: &Path) -> Result<Option<ContactSurvey>, PostError> {
             let r = f.iter().filter(|v| v.is_finite()).fold([f64::INFINITY, f64::NEG_INFINITY], |r, &v| {
                 [r[0].min(v), r[1].max(v)]
             });
-            Ok((f.len(), r))
+            Ok((f.len(), r, percentile_99(&f).unwrap_or(0.0)))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let max_contacts = per.iter().map(|p| p.0).max().unwrap_or(0);
     let r = per.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, p| [r[0].min(p.1[0]), r[1].max(p.1[1])]);
     let normal_force = if r[0] <= r[1] { r } else { [0.0, 0.0] };
-    Ok(Some(ContactSurvey { n_frames: entries.len(), max_contacts, normal_force }))
+    let force_scale = per.iter().map(|p| p.2).fold(0.0, f64::max);
+    Ok(Some(ContactSurvey { n_frames: entries.len(), max_contacts, normal_force, force_scale }))
 }
 
 /// The bounding box (min, max corner, m) of the walls as the walls series draws them: every file
@@ -151,6 +168,33 @@ pub fn view_plan(max_particles: usize, walls: &[WallShape], gravity: [f64; 3]) -
         })
         .collect();
     ViewPlan { kind: if many_particles(max_particles) { "three-quarter" } else { "side" }, direction, up, front_walls }
+}
+
+/// The walls to leave out, as the walls files number them. A walls file numbers its walls (cell
+/// array `wall`) among those present at its time, so when walls appear or go during the run the
+/// same number can name different walls: leave out only the numbers that name a wall in front
+/// in every walls file ([`common`] of [`view_plan`]'s front walls at each file's time).
+pub fn front_walls_in_files(run: &RunDir, plan: &ViewPlan) -> Result<Vec<usize>, PostError> {
+    let pvd = run.dir.join(WALLS_PVD);
+    if !pvd.is_file() {
+        return Ok(plan.front_walls.clone());
+    }
+    let mut times: Vec<f64> = read_pvd(&pvd)?.into_iter().map(|e| e.time).collect();
+    times.dedup();
+    let sets: Vec<Vec<usize>> = times
+        .par_iter()
+        .map(|&t| view_plan(SMALL_RUN + 1, &run.walls_at(t), run.scene.gravity).front_walls)
+        .collect();
+    Ok(if sets.is_empty() { plan.front_walls.clone() } else { common(&sets) })
+}
+
+/// The numbers in every one of `sets` (sorted).
+pub fn common(sets: &[Vec<usize>]) -> Vec<usize> {
+    let mut out: Vec<usize> = sets.first().cloned().unwrap_or_default();
+    out.retain(|k| sets.iter().all(|s| s.contains(k)));
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 /// The files the script opens, relative to the run folder.
@@ -293,7 +337,7 @@ pub fn view_script(data: &ScriptData) -> String {
         })
         .collect::<String>();
     let materials = format!("[{}]", data.materials.iter().map(|m| py_s(m)).collect::<Vec<_>>().join(", "));
-    let force_max = data.contacts.map_or(0.0, |c| c.normal_force[1].max(0.0));
+    let force_max = data.contacts.map_or(0.0, |c| c.force_scale.max(0.0));
     // A tube is at most 0.4 of the largest particle radius thick, and 0.04 of it at no force.
     let r = if s.max_radius > 0.0 { s.max_radius } else { 1e-3 };
     let color_by = if inputs.fields.iter().any(|&(f, _)| f == data.color_by) { data.color_by } else { ColorField::Speed };
@@ -343,7 +387,8 @@ pub fn run(args: &ParaviewArgs) -> Result<(), PostError> {
         )));
     }
     let contacts = survey_contacts(&run.dir)?;
-    let plan = view_plan(survey.max_particles, &run.walls(), run.scene.gravity);
+    let mut plan = view_plan(survey.max_particles, &run.walls(), run.scene.gravity);
+    plan.front_walls = front_walls_in_files(&run, &plan)?;
     let abs = std::fs::canonicalize(&args.dir).unwrap_or_else(|_| args.dir.clone());
     let data = ScriptData {
         survey: &survey,
@@ -373,9 +418,10 @@ pub fn run(args: &ParaviewArgs) -> Result<(), PostError> {
         if inputs.walls.is_some() { ", walls from walls.pvd" } else { "" },
         match &contacts {
             Some(c) => format!(
-                ", contact network from {CONTACTS_PVD} (up to {} contacts, largest normal force {} N{})",
+                ", contact network from {CONTACTS_PVD} (up to {} contacts, normal force up to {} N, tubes scaled to {} N{})",
                 c.max_contacts,
                 display_number(c.normal_force[1]),
+                display_number(c.force_scale),
                 if args.contacts { ", shown" } else { ", shown with --contacts" }
             ),
             None => String::new(),
@@ -573,8 +619,11 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
     }
 
-    /// Two contacts per frame with normal forces (0.5 + k, −0.2) N in frame k: the largest
-    /// normal force over the run, 4.5 N at k = 4, is baked in as the top of the tubes' scale.
+    /// Two contacts per frame with normal forces (0.5 + k, −0.2) N in frame k: the range over
+    /// the run is −0.2 .. 4.5 N. With two values, a frame's 99th percentile (index ⌊0.99·1⌋ = 0
+    /// of the sorted pair) is −0.2 N, so the tubes' scale would be 0: frame 4 gets 200 more
+    /// contacts of 1 N, and its 99th percentile (index ⌊0.99·201⌋ = 198 of 202 sorted values)
+    /// is 1 N, the scale baked in.
     #[test]
     fn the_contact_network_is_found_and_its_force_range_baked() {
         let d = temp_dir("pv-contacts");
@@ -586,7 +635,7 @@ mod tests {
         std::fs::create_dir_all(d.join("contacts")).unwrap();
         let mut entries = Vec::new();
         for k in 0..5 {
-            let c = ContactFrame {
+            let mut c = ContactFrame {
                 step: 100 * k as u64,
                 time: k as f64 * 0.001,
                 ids: vec![[0, 1], [1, 2]],
@@ -597,6 +646,17 @@ mod tests {
                 overlap: vec![1e-4, -1e-5],
                 sliding: vec![0, 1],
             };
+            if k == 4 {
+                for m in 0..200u64 {
+                    c.ids.push([10 + m, 11 + m]);
+                    c.ends.push([[0.0; 3], [0.0, 0.02, 0.0]]);
+                    c.normal_force.push(1.0);
+                    c.tangential_force.push(0.0);
+                    c.force.push([0.0, -1.0, 0.0]);
+                    c.overlap.push(1e-4);
+                    c.sliding.push(0);
+                }
+            }
             let mut buf = Vec::new();
             encode_contacts_vtp(&c, k % 2 == 1, &mut buf);
             let p = format!("contacts/contacts_{k:04}.vtp");
@@ -605,12 +665,13 @@ mod tests {
         }
         write_pvd(&d.join(CONTACTS_PVD), &entries).unwrap();
         let s = survey_contacts(&d).unwrap().unwrap();
-        assert_eq!((s.n_frames, s.max_contacts), (5, 2));
+        assert_eq!((s.n_frames, s.max_contacts), (5, 202));
         assert!((s.normal_force[0] + 0.2).abs() < 1e-12 && (s.normal_force[1] - 4.5).abs() < 1e-12, "{s:?}");
+        assert_eq!(s.force_scale, 1.0);
         let text = write_view(&d);
         assert_eq!(assigned(&text, "CONTACTS"), "\"contacts.pvd\"");
         assert_eq!(assigned(&text, "SHOW_CONTACTS"), "False");
-        assert_eq!(assigned(&text, "CONTACT_FORCE_MAX"), "4.5");
+        assert_eq!(assigned(&text, "CONTACT_FORCE_MAX"), "1.0");
         // Tubes from 0.04 to 0.4 of the largest particle radius (0.01 m).
         let tr = floats(assigned(&text, "TUBE_RADIUS"));
         assert!((tr[0] - 4e-4).abs() < 1e-15 && (tr[1] - 4e-3).abs() < 1e-15, "{tr:?}");
@@ -665,6 +726,32 @@ mod tests {
         for s in ["grid.ShowGrid = 1", "grid.XTitle = \"x (m)\"", "grid.YTitle = \"y (m)\"", "grid.ZTitle = \"z (m)\"", "grid.CustomBounds = FRAME_BOUNDS"] {
             assert!(TEMPLATE.contains(s), "missing {s}");
         }
+    }
+
+    /// A walls file numbers the walls present at its time: with the hopper's plug (wall 5 of 7)
+    /// gone at 0.4 s, the catch plane becomes number 5. Only numbers in front in every file
+    /// are left out.
+    #[test]
+    fn front_walls_common_to_every_walls_file() {
+        assert_eq!(common(&[vec![1, 2, 6], vec![1, 2, 5]]), vec![1, 2]);
+        assert_eq!(common(&[vec![3, 1]]), vec![1, 3]);
+        assert!(common(&[]).is_empty());
+        // The synthetic tutorial run's walls files all hold the floor, never in front.
+        let d = temp_dir("pv-front");
+        write_run(&d, 3, true);
+        let run = RunDir::open(&d).unwrap();
+        let plan = view_plan(1000, &run.walls(), run.scene.gravity);
+        assert_eq!(front_walls_in_files(&run, &plan).unwrap(), Vec::<usize>::new());
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn the_99th_percentile() {
+        assert_eq!(percentile_99(&[]), None);
+        assert_eq!(percentile_99(&[3.0, 1.0, 2.0]), Some(2.0)); // index ⌊0.99·2⌋ = 1
+        let v: Vec<f64> = (0..=1000).rev().map(|k| k as f64).collect();
+        assert_eq!(percentile_99(&v), Some(990.0)); // index 990 of 0..=1000
+        assert_eq!(percentile_99(&[f64::NAN, 5.0]), Some(5.0));
     }
 
     #[test]
