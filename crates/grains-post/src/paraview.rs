@@ -87,9 +87,10 @@ pub fn survey_contacts(dir: &Path) -> Result<Option<ContactSurvey>, PostError> {
                 std::fs::read(&e.path).map_err(|err| PostError::io(format!("reading {}", e.path.display()), err))?;
             let x = decode_vtk_xml(&bytes).map_err(|err| PostError::Format { path: e.path.clone(), what: err.0 })?;
             let f = x.array("CellData", "normal_force").map(|a| a.values.to_f64()).unwrap_or_default();
-            let r = f.iter().filter(|v| v.is_finite()).fold([f64::INFINITY, f64::NEG_INFINITY], |r, &v| {
-                [r[0].min(v), r[1].max(v)]
-            });
+            let r = f
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |r, &v| [r[0].min(v), r[1].max(v)]);
             Ok((f.len(), r, percentile_99(&f).unwrap_or(0.0)))
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -124,10 +125,7 @@ pub fn walls_bounds(dir: &Path) -> Result<Option<([f64; 3], [f64; 3])>, PostErro
 }
 
 fn bounds_of(points: impl Iterator<Item = [f64; 3]>) -> Option<([f64; 3], [f64; 3])> {
-    points
-        .filter(|p| p.iter().all(|x| x.is_finite()))
-        .map(|p| (p, p))
-        .reduce(|a, b| union(a, b))
+    points.filter(|p| p.iter().all(|x| x.is_finite())).map(|p| (p, p)).reduce(|a, b| union(a, b))
 }
 
 fn union(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64; 3]) {
@@ -181,10 +179,8 @@ pub fn front_walls_in_files(run: &RunDir, plan: &ViewPlan) -> Result<Vec<usize>,
     }
     let mut times: Vec<f64> = read_pvd(&pvd)?.into_iter().map(|e| e.time).collect();
     times.dedup();
-    let sets: Vec<Vec<usize>> = times
-        .par_iter()
-        .map(|&t| view_plan(SMALL_RUN + 1, &run.walls_at(t), run.scene.gravity).front_walls)
-        .collect();
+    let sets: Vec<Vec<usize>> =
+        times.par_iter().map(|&t| view_plan(SMALL_RUN + 1, &run.walls_at(t), run.scene.gravity).front_walls).collect();
     Ok(if sets.is_empty() { plan.front_walls.clone() } else { common(&sets) })
 }
 
@@ -300,8 +296,11 @@ fn py_list(xs: &[f64]) -> String {
 /// 1 ms apart), 0 to 9.
 pub fn time_format(time_range: [f64; 2], n_frames: usize) -> String {
     let spacing = if n_frames > 1 { (time_range[1] - time_range[0]) / (n_frames - 1) as f64 } else { 0.0 };
-    let decimals =
-        if spacing.is_finite() && spacing > 0.0 { (-spacing.log10() - 1e-9).ceil().clamp(0.0, 9.0) as usize } else { 3 };
+    let decimals = if spacing.is_finite() && spacing > 0.0 {
+        (-spacing.log10() - 1e-9).ceil().clamp(0.0, 9.0) as usize
+    } else {
+        3
+    };
     format!("t = {{time:.{decimals}f}} s")
 }
 
@@ -340,7 +339,8 @@ pub fn view_script(data: &ScriptData) -> String {
     let force_max = data.contacts.map_or(0.0, |c| c.force_scale.max(0.0));
     // A tube is at most 0.4 of the largest particle radius thick, and 0.04 of it at no force.
     let r = if s.max_radius > 0.0 { s.max_radius } else { 1e-3 };
-    let color_by = if inputs.fields.iter().any(|&(f, _)| f == data.color_by) { data.color_by } else { ColorField::Speed };
+    let color_by =
+        if inputs.fields.iter().any(|&(f, _)| f == data.color_by) { data.color_by } else { ColorField::Speed };
     TEMPLATE
         .replace("@VERSION@", grains_core::VERSION)
         .replace("@PARTICLES@", &py_s(&inputs.particles))
@@ -358,10 +358,7 @@ pub fn view_script(data: &ScriptData) -> String {
         .replace("@VIEW@", &py_s(data.plan.kind))
         .replace("@VIEW_DIRECTION@", &py_list(&data.plan.direction))
         .replace("@VIEW_UP@", &py_list(&data.plan.up))
-        .replace(
-            "@FRONT_WALLS@",
-            &data.plan.front_walls.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", "),
-        )
+        .replace("@FRONT_WALLS@", &data.plan.front_walls.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", "))
         .replace("@MAX_RADIUS@", &py_f(s.max_radius))
         .replace("@N_FRAMES@", &s.n_frames.to_string())
         .replace("@TIME_RANGE@", &py_list(&s.time_range))
@@ -511,7 +508,10 @@ mod tests {
         ];
         for (name, range, title) in want {
             let (r, t) = field_entry(&text, name).unwrap_or_else(|| panic!("no field {name}"));
-            assert!((r[0] - range[0]).abs() < 1e-12 && (r[1] - range[1]).abs() < 1e-12, "{name}: {r:?}, want {range:?}");
+            assert!(
+                (r[0] - range[0]).abs() < 1e-12 && (r[1] - range[1]).abs() < 1e-12,
+                "{name}: {r:?}, want {range:?}"
+            );
             assert_eq!(t, title);
         }
         let b = floats(assigned(&text, "BOUNDS"));
@@ -695,7 +695,8 @@ mod tests {
     #[test]
     fn many_particles_get_the_three_quarter_view_without_the_front_walls() {
         let plane = |n: [f64; 3]| WallShape::Plane { point: [0.0; 3], normal: n };
-        let normals = [[0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+        let normals =
+            [[0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
         let walls: Vec<WallShape> = normals.iter().map(|&n| plane(n)).collect();
         let p = view_plan(1000, &walls, [0.0, -9.81, 0.0]);
         assert_eq!(p.kind, "three-quarter");
@@ -710,7 +711,8 @@ mod tests {
         let t = view_plan(1, &walls[..1], [0.0, -9.81, 0.0]);
         assert_eq!(t.kind, "side");
         assert!(t.front_walls.is_empty());
-        let normals_z = [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+        let normals_z =
+            [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
         let mut walls_z: Vec<WallShape> = normals_z.iter().map(|&n| plane(n)).collect();
         walls_z.push(WallShape::Mesh { vertices: vec![[0.0; 3]; 3], triangles: vec![[0, 1, 2]] });
         let z = view_plan(11, &walls_z, [0.0, 0.0, -9.81]);
@@ -723,7 +725,13 @@ mod tests {
     /// The script sets the axes grid with titles in m over the framing box.
     #[test]
     fn axes_grid_in_metres() {
-        for s in ["grid.ShowGrid = 1", "grid.XTitle = \"x (m)\"", "grid.YTitle = \"y (m)\"", "grid.ZTitle = \"z (m)\"", "grid.CustomBounds = FRAME_BOUNDS"] {
+        for s in [
+            "grid.ShowGrid = 1",
+            "grid.XTitle = \"x (m)\"",
+            "grid.YTitle = \"y (m)\"",
+            "grid.ZTitle = \"z (m)\"",
+            "grid.CustomBounds = FRAME_BOUNDS",
+        ] {
             assert!(TEMPLATE.contains(s), "missing {s}");
         }
     }
