@@ -101,10 +101,13 @@ pub fn survey_contacts(dir: &Path) -> Result<Option<ContactSurvey>, PostError> {
     Ok(Some(ContactSurvey { n_frames: entries.len(), max_contacts, normal_force, force_scale }))
 }
 
+/// A bounding box: min and max corner, m.
+pub type Aabb = ([f64; 3], [f64; 3]);
+
 /// The bounding box (min, max corner, m) of the walls as the walls series draws them: every file
 /// `walls.pvd` lists (the container's faces and mesh walls, at each time when walls move);
 /// `None` without a walls series or points in it.
-pub fn walls_bounds(dir: &Path) -> Result<Option<([f64; 3], [f64; 3])>, PostError> {
+pub fn walls_bounds(dir: &Path) -> Result<Option<Aabb>, PostError> {
     let pvd = dir.join(WALLS_PVD);
     if !pvd.is_file() {
         return Ok(None);
@@ -114,21 +117,21 @@ pub fn walls_bounds(dir: &Path) -> Result<Option<([f64; 3], [f64; 3])>, PostErro
     files.dedup();
     let boxes = files
         .par_iter()
-        .map(|p| -> Result<Option<([f64; 3], [f64; 3])>, PostError> {
+        .map(|p| -> Result<Option<Aabb>, PostError> {
             let bytes = std::fs::read(p).map_err(|err| PostError::io(format!("reading {}", p.display()), err))?;
             let x = decode_vtk_xml(&bytes).map_err(|err| PostError::Format { path: p.clone(), what: err.0 })?;
             let pts = x.array("Points", "Points").map(|a| a.values.to_f64()).unwrap_or_default();
             Ok(bounds_of(pts.chunks_exact(3).map(|c| [c[0], c[1], c[2]])))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(boxes.into_iter().flatten().reduce(|a, b| union(a, b)))
+    Ok(boxes.into_iter().flatten().reduce(union))
 }
 
-fn bounds_of(points: impl Iterator<Item = [f64; 3]>) -> Option<([f64; 3], [f64; 3])> {
-    points.filter(|p| p.iter().all(|x| x.is_finite())).map(|p| (p, p)).reduce(|a, b| union(a, b))
+fn bounds_of(points: impl Iterator<Item = [f64; 3]>) -> Option<Aabb> {
+    points.filter(|p| p.iter().all(|x| x.is_finite())).map(|p| (p, p)).reduce(union)
 }
 
-fn union(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64; 3]) {
+fn union(a: Aabb, b: Aabb) -> Aabb {
     ([0, 1, 2].map(|d| a.0[d].min(b.0[d])), [0, 1, 2].map(|d| a.1[d].max(b.1[d])))
 }
 
@@ -252,7 +255,7 @@ pub struct ScriptData<'a> {
     /// The contact network's survey, when the run wrote one.
     pub contacts: Option<&'a ContactSurvey>,
     /// The walls as drawn: bounding box, m.
-    pub walls_bounds: Option<([f64; 3], [f64; 3])>,
+    pub walls_bounds: Option<Aabb>,
     /// The starting view.
     pub plan: &'a ViewPlan,
     /// Material names, by index.
@@ -704,8 +707,8 @@ mod tests {
         assert_eq!(p.up, [0.0, 1.0, 0.0]);
         let (el, az) = (30f64.to_radians(), 35f64.to_radians());
         let want = [el.cos() * az.sin(), el.sin(), el.cos() * az.cos()];
-        for k in 0..3 {
-            assert!((p.direction[k] - want[k]).abs() < 1e-12, "{:?}", p.direction);
+        for (a, b) in p.direction.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{:?}", p.direction);
         }
         // The tutorial: one particle, side view; its floor is edge-on to the camera, not in front.
         let t = view_plan(1, &walls[..1], [0.0, -9.81, 0.0]);
