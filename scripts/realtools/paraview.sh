@@ -559,10 +559,10 @@ for label, d_, key in (("tutorial", TUT, "tut"), ("box", BOX, "box")):
     else:
         print("  note %s: no sliding contact in the checked steps" % label)
     bk = baked(d_)
-    check(close(bk["CONTACT_FORCE_MAX"], c["normal_force_p99_max"], 1e-12),
-          "%s: view.py's tube scale tops at the largest 99th percentile of a frame's normal forces, %.6g N "
+    check(close(bk["CONTACT_FORCE_MAX"], max(0.0, c["normal_force_p99_median"]), 1e-12),
+          "%s: view.py's tube scale is the median over frames of their normal forces' 99th percentile, %.6g N "
           "(ParaView: %.6g N; largest force %.6g N)"
-          % (label, bk["CONTACT_FORCE_MAX"], c["normal_force_p99_max"], c["cell_array_ranges_all"]["normal_force"][1]))
+          % (label, bk["CONTACT_FORCE_MAX"], c["normal_force_p99_median"], c["cell_array_ranges_all"]["normal_force"][1]))
     if key != "box":
         continue
     v = load(T + "/box_contacts.json")

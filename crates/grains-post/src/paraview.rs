@@ -55,9 +55,10 @@ pub struct ContactSurvey {
     /// Smallest and largest normal force over all frames, N (> 0 repulsive; `[0, 0]` without
     /// contacts).
     pub normal_force: [f64; 2],
-    /// The tubes' scale: the largest over all frames of each frame's 99th percentile of the
-    /// normal force ([`percentile_99`]), N; 0 without contacts. A few impacts would otherwise
-    /// set the scale and leave every other tube hair-thin.
+    /// The tubes' scale, N: the median over the frames with contacts of each frame's 99th
+    /// percentile of the normal force ([`percentile_99`]; the upper median, entry ⌊n/2⌋ of the
+    /// n sorted percentiles); 0 without contacts. The largest force would let a few impacts
+    /// (a bed settling) set the scale and leave every other tube hair-thin.
     pub force_scale: f64,
 }
 
@@ -82,7 +83,7 @@ pub fn survey_contacts(dir: &Path) -> Result<Option<ContactSurvey>, PostError> {
     let entries = read_pvd(&pvd)?;
     let per = entries
         .par_iter()
-        .map(|e| -> Result<(usize, [f64; 2], f64), PostError> {
+        .map(|e| -> Result<(usize, [f64; 2], Option<f64>), PostError> {
             let bytes =
                 std::fs::read(&e.path).map_err(|err| PostError::io(format!("reading {}", e.path.display()), err))?;
             let x = decode_vtk_xml(&bytes).map_err(|err| PostError::Format { path: e.path.clone(), what: err.0 })?;
@@ -91,13 +92,15 @@ pub fn survey_contacts(dir: &Path) -> Result<Option<ContactSurvey>, PostError> {
                 .iter()
                 .filter(|v| v.is_finite())
                 .fold([f64::INFINITY, f64::NEG_INFINITY], |r, &v| [r[0].min(v), r[1].max(v)]);
-            Ok((f.len(), r, percentile_99(&f).unwrap_or(0.0)))
+            Ok((f.len(), r, percentile_99(&f)))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let max_contacts = per.iter().map(|p| p.0).max().unwrap_or(0);
     let r = per.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, p| [r[0].min(p.1[0]), r[1].max(p.1[1])]);
     let normal_force = if r[0] <= r[1] { r } else { [0.0, 0.0] };
-    let force_scale = per.iter().map(|p| p.2).fold(0.0, f64::max);
+    let mut p99: Vec<f64> = per.iter().filter_map(|p| p.2).collect();
+    p99.sort_by(f64::total_cmp);
+    let force_scale = p99.get(p99.len() / 2).copied().unwrap_or(0.0);
     Ok(Some(ContactSurvey { n_frames: entries.len(), max_contacts, normal_force, force_scale }))
 }
 
@@ -622,11 +625,10 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
     }
 
-    /// Two contacts per frame with normal forces (0.5 + k, −0.2) N in frame k: the range over
-    /// the run is −0.2 .. 4.5 N. With two values, a frame's 99th percentile (index ⌊0.99·1⌋ = 0
-    /// of the sorted pair) is −0.2 N, so the tubes' scale would be 0: frame 4 gets 200 more
-    /// contacts of 1 N, and its 99th percentile (index ⌊0.99·201⌋ = 198 of 202 sorted values)
-    /// is 1 N, the scale baked in.
+    /// Frame k holds contacts with normal forces 0.5 + k and −0.2 N and 200 of 1 + k N: the
+    /// range over the run is −0.2 .. 5 N; a frame's 99th percentile (entry ⌊0.99·201⌋ = 198 of
+    /// the 202 sorted values) is 1 + k N, and their median over the 5 frames, 3 N, is the
+    /// tubes' scale baked in.
     #[test]
     fn the_contact_network_is_found_and_its_force_range_baked() {
         let d = temp_dir("pv-contacts");
@@ -649,16 +651,14 @@ mod tests {
                 overlap: vec![1e-4, -1e-5],
                 sliding: vec![0, 1],
             };
-            if k == 4 {
-                for m in 0..200u64 {
-                    c.ids.push([10 + m, 11 + m]);
-                    c.ends.push([[0.0; 3], [0.0, 0.02, 0.0]]);
-                    c.normal_force.push(1.0);
-                    c.tangential_force.push(0.0);
-                    c.force.push([0.0, -1.0, 0.0]);
-                    c.overlap.push(1e-4);
-                    c.sliding.push(0);
-                }
+            for m in 0..200u64 {
+                c.ids.push([10 + m, 11 + m]);
+                c.ends.push([[0.0; 3], [0.0, 0.02, 0.0]]);
+                c.normal_force.push(1.0 + k as f64);
+                c.tangential_force.push(0.0);
+                c.force.push([0.0, -(1.0 + k as f64), 0.0]);
+                c.overlap.push(1e-4);
+                c.sliding.push(0);
             }
             let mut buf = Vec::new();
             encode_contacts_vtp(&c, k % 2 == 1, &mut buf);
@@ -669,12 +669,12 @@ mod tests {
         write_pvd(&d.join(CONTACTS_PVD), &entries).unwrap();
         let s = survey_contacts(&d).unwrap().unwrap();
         assert_eq!((s.n_frames, s.max_contacts), (5, 202));
-        assert!((s.normal_force[0] + 0.2).abs() < 1e-12 && (s.normal_force[1] - 4.5).abs() < 1e-12, "{s:?}");
-        assert_eq!(s.force_scale, 1.0);
+        assert!((s.normal_force[0] + 0.2).abs() < 1e-12 && (s.normal_force[1] - 5.0).abs() < 1e-12, "{s:?}");
+        assert_eq!(s.force_scale, 3.0);
         let text = write_view(&d);
         assert_eq!(assigned(&text, "CONTACTS"), "\"contacts.pvd\"");
         assert_eq!(assigned(&text, "SHOW_CONTACTS"), "False");
-        assert_eq!(assigned(&text, "CONTACT_FORCE_MAX"), "1.0");
+        assert_eq!(assigned(&text, "CONTACT_FORCE_MAX"), "3.0");
         // Tubes from 0.04 to 0.4 of the largest particle radius (0.01 m).
         let tr = floats(assigned(&text, "TUBE_RADIUS"));
         assert!((tr[0] - 4e-4).abs() < 1e-15 && (tr[1] - 4e-3).abs() < 1e-15, "{tr:?}");

@@ -13,8 +13,9 @@
 # - `max_split_error`: largest | |force|^2 - normal_force^2 - tangential_force^2 |^(1/2) (N);
 # - `sliding_ratio_range`: the range of tangential_force / normal_force over sliding contacts
 #   (the sliding friction coefficient, at the Coulomb limit);
-# and `normal_force_p99_max`: the largest over all steps of each step's 99th percentile of
-# normal_force (the sorted values' entry floor(0.99 (n - 1))).
+# and `normal_force_p99_median`: the median (entry n // 2 of the n sorted values) over the steps
+# with contacts of each step's 99th percentile of normal_force (the sorted values' entry
+# floor(0.99 (n - 1))).
 import json
 import math
 import os
@@ -50,7 +51,7 @@ ranges = {}
 checked = sorted(set(list(range(0, len(times), max(1, len(times) // 11))) + [len(times) - 1])) if times else []
 err = {"max_end_error": 0.0, "max_overlap_error": 0.0, "max_normal_error": 0.0, "max_split_error": 0.0}
 ratios = []
-p99 = 0.0
+p99 = []
 for k, t in enumerate(times):
     d = fetch(net, t)
     n = d.GetNumberOfCells()
@@ -71,7 +72,7 @@ for k, t in enumerate(times):
     nf = cd.GetArray("normal_force")
     if nf is not None and nf.GetNumberOfTuples() > 0:
         vals = sorted(nf.GetValue(i) for i in range(nf.GetNumberOfTuples()))
-        p99 = max(p99, vals[int(math.floor(0.99 * (len(vals) - 1)))])
+        p99.append(vals[int(math.floor(0.99 * (len(vals) - 1)))])
     if k not in checked or n == 0:
         continue
     p = fetch(parts, t)
@@ -98,7 +99,7 @@ for k, t in enumerate(times):
             ratios.append(ft.GetValue(c) / fn.GetValue(c))
 out.update(err)
 out["checked_steps"] = checked
-out["normal_force_p99_max"] = p99
+out["normal_force_p99_median"] = sorted(p99)[len(p99) // 2] if p99 else 0.0
 out["cell_array_ranges_all"] = ranges
 out["n_sliding_checked"] = len(ratios)
 out["sliding_ratio_range"] = [min(ratios), max(ratios)] if ratios else None
