@@ -286,3 +286,28 @@ fn a_sphere_in_a_concave_mesh_corner_gets_two_contacts_like_two_planes() {
     assert!((planes.0 - mesh.0).length() < 1e-9 * planes.0.length(), "{:?} vs {:?}", mesh.0, planes.0);
     assert!((planes.1 - mesh.1).length() < 1e-9 * planes.1.length(), "{:?} vs {:?}", mesh.1, planes.1);
 }
+
+/// Wall k of the drawings is always the scene's wall k: a plug removed at 0.1 s leaves an empty
+/// drawing in its place, so the walls after it keep their numbers in walls.vtp's `wall` array
+/// (view.py leaves out front walls by that number).
+#[test]
+fn drawn_walls_keep_their_scene_numbers_after_a_removal() {
+    use grains_core::output::vtp::{decode_vtk_xml, encode_walls_vtp};
+    use grains_core::WallShape;
+    let text = format!(
+        "[simulation]\ntime_step = 1e-5\nsteps = 1\ngravity = [0, -9.81, 0]\n{}\
+         [[wall]]\nname = \"plug\"\nshape = \"disc\"\ncenter = [0, 0.05, 0]\nnormal = [0, 1, 0]\nradius = 0.01\nremove_at = 0.1\n\
+         [[wall]]\nname = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n\
+         [[particle]]\nradius = 0.005\nposition = [0.02, 0.1, 0]\n",
+        mat(0.5, 0.3, 0.0)
+    );
+    let s = grains_core::Scene::parse(&text, "<test>").unwrap_or_else(|e| panic!("{e}"));
+    let (before, after) = (s.wall_shapes_at(0.05), s.wall_shapes_at(0.2));
+    assert_eq!((before.len(), after.len()), (2, 2));
+    assert!(matches!(&after[0], WallShape::Mesh { triangles, .. } if triangles.is_empty()));
+    assert!(matches!(&after[1], WallShape::Plane { .. }));
+    let mut buf = Vec::new();
+    encode_walls_vtp(&after, [-0.1, 0.0, -0.1], [0.1, 0.2, 0.1], &mut buf);
+    let wall = decode_vtk_xml(&buf).unwrap().array("CellData", "wall").unwrap().values.to_f64();
+    assert_eq!(wall, vec![1.0], "the floor is wall 1 after the plug is gone");
+}

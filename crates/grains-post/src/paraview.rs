@@ -174,10 +174,9 @@ pub fn view_plan(max_particles: usize, walls: &[WallShape], gravity: [f64; 3]) -
     ViewPlan { kind: if many_particles(max_particles) { "three-quarter" } else { "side" }, direction, up, front_walls }
 }
 
-/// The walls to leave out, as the walls files number them. A walls file numbers its walls (cell
-/// array `wall`) among those present at its time, so when walls appear or go during the run the
-/// same number can name different walls: leave out only the numbers that name a wall in front
-/// in every walls file ([`common`] of [`view_plan`]'s front walls at each file's time).
+/// The walls to leave out, as the walls files number them (cell array `wall`: the wall's index in
+/// the scene). Leave out only the walls in front in every walls file ([`common`] of
+/// [`view_plan`]'s front walls at each file's time), so a wall that moves to the back is drawn.
 pub fn front_walls_in_files(run: &RunDir, plan: &ViewPlan) -> Result<Vec<usize>, PostError> {
     let pvd = run.dir.join(WALLS_PVD);
     if !pvd.is_file() {

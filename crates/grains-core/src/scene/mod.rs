@@ -276,14 +276,18 @@ impl Scene {
     }
 
     /// Walls as the post-processing tools see them at time `time` (s): planes as planes, every finite
-    /// wall as its triangles where it is at that time (walls move).
+    /// wall as its triangles where it is at that time (walls move). One entry per scene wall, in
+    /// the scene's order, so that index k is always wall k; a wall removed by then (`remove_at`)
+    /// is an empty mesh.
     pub fn wall_shapes_at(&self, time: f64) -> Vec<crate::frame::WallShape> {
         use crate::frame::WallShape;
         use crate::geometry::Shape;
         self.walls
             .iter()
-            .filter(|w| w.present(time))
             .map(|w| {
+                if !w.present(time) {
+                    return WallShape::Mesh { vertices: Vec::new(), triangles: Vec::new() };
+                }
                 let pose = w.pose_at(time).pose;
                 match &w.shape {
                     Shape::Plane { normal } => WallShape::Plane {
