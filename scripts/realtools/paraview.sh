@@ -581,6 +581,25 @@ sys.exit(1 if failures else 0)
 EOF
 "$PY" "$T/check.py" "$T" "$TUT" "$BOX" "${NO_GUI:-0}" || fail "see above"
 
+# --- legacy .vtk precision ----------------------------------------------------------------------
+# Issue 8: the legacy files declared float, so ParaView read positions 2e-9 m off. ParaView must
+# read frame 1 (step 100) of the tutorial exactly as motion_data.txt has it at step 100.
+LEGACY_PROBE="$(cd "$(dirname "$0")" && pwd)/probes/pv_legacy_precision.py"
+pvbatch_x "$LEGACY_PROBE" "$TUT/output/ptcl_0001.vtk" >"$T/legacy.out" 2>"$T/legacy.err" ||
+    { tail -n 10 "$T/legacy.err"; fail "pv_legacy_precision.py"; }
+"$PY" - "$T/legacy.out" "$TUT/motion_data.txt" <<'EOF' || fail "legacy .vtk precision"
+import json, sys
+line = [l for l in open(sys.argv[1]) if l.startswith("PRECISION_JSON: ")][0]
+got = json.loads(line[len("PRECISION_JSON: "):])
+head, *rows = [l.strip().split(",") for l in open(sys.argv[2]) if l.strip()]
+row = dict(zip(head, [r for r in rows if r[0] == "100"][0]))
+want = [float(row[k]) for k in ("x", "y", "z")]
+ok = got["data_type"] == "double" and got["first_point"] == want
+print(("  ok   " if ok else "  FAIL ") + "legacy ptcl_0001.vtk in ParaView: %s %r, motion_data.txt %r"
+      % (got["data_type"], got["first_point"], want))
+sys.exit(0 if ok else 1)
+EOF
+
 # --- an animation -------------------------------------------------------------------------------
 s=$(date +%s%N)
 pvbatch_x "$BOX/view.py" --animation "$T/box.avi" --size 640x480 >"$T/anim.out" 2>"$T/anim.err" ||
