@@ -82,6 +82,8 @@ pub struct RunWriter {
     vtk_entries: Vec<(f64, String)>,
     vtp_entries: Vec<(f64, String)>,
     wall_entries: Vec<(f64, String)>,
+    /// Digits of the frame numbers in file names ([`legacy_vtk::frame_number_width`]).
+    width: usize,
     /// The contact network of the frame being written, and the series of its files.
     contacts: crate::frame::ContactFrame,
     contact_entries: Vec<(f64, String)>,
@@ -186,6 +188,7 @@ impl RunWriter {
             vtk_entries: Vec::new(),
             vtp_entries: Vec::new(),
             wall_entries: Vec::new(),
+            width: legacy_vtk::frame_number_width(scene.steps, scene.output.output_frequency),
             contacts: Default::default(),
             contact_entries: Vec::new(),
             scene_walls: Scene { particles: Default::default(), source_text: String::new(), ..scene.clone() },
@@ -296,7 +299,7 @@ impl RunWriter {
         let time = sim.time();
         let p = &sim.world.particles;
         if self.settings.vtk && legacy {
-            let name = legacy_vtk::file_name(k);
+            let name = legacy_vtk::file_name(k, self.width);
             let mut buf = self.files.buffer();
             legacy_vtk::encode(&mut buf, k, sim.step, time, p);
             self.files.send(self.dir.join("output").join(&name), buf)?;
@@ -304,14 +307,15 @@ impl RunWriter {
         }
         if self.settings.vtp {
             sim.fill_frame(&mut self.frame);
-            let name = format!("particles_{k:04}.vtp");
+            let width = self.width;
+            let name = format!("particles_{k:0width$}.vtp");
             let mut buf = self.files.buffer();
             vtp::encode_particles_vtp(&self.frame, self.settings.vtp_compress, &mut buf);
             self.files.send(self.dir.join("particles").join(&name), buf)?;
             self.vtp_entries.push((time, format!("particles/{name}")));
             if self.settings.contacts {
                 sim.fill_contacts(&mut self.contacts);
-                let cname = format!("contacts_{k:04}.vtp");
+                let cname = format!("contacts_{k:0width$}.vtp");
                 let mut buf = self.files.buffer();
                 vtp::encode_contacts_vtp(&self.contacts, self.settings.vtp_compress, &mut buf);
                 self.files.send(self.dir.join("contacts").join(&cname), buf)?;
@@ -334,7 +338,7 @@ impl RunWriter {
                 if self.walls_move || !inside || self.wall_file.is_empty() {
                     let (lo, hi) = self.wall_region.unwrap_or(([0.0; 3], [0.0; 3]));
                     let wname =
-                        if self.walls_move { format!("walls_{k:04}.vtp") } else { "walls_still.vtp".to_string() };
+                        if self.walls_move { format!("walls_{k:0width$}.vtp") } else { "walls_still.vtp".to_string() };
                     let mut buf = self.files.buffer();
                     vtp::encode_walls_vtp(&self.scene_walls.wall_shapes_at(time), lo, hi, &mut buf);
                     self.files.send(self.dir.join("walls").join(&wname), buf)?;
