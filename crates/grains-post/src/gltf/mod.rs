@@ -24,7 +24,10 @@
 
 mod glb;
 
+use crate::field::{many_particles, three_quarter_direction, ColorField};
+use crate::render::colormap::{cool_warm, normalise};
 use crate::{PostError, RunDir};
+use grains_core::faces::drawn_walls;
 use grains_core::output::atomic::{write_atomic, AtomicFile};
 use grains_core::scene::Camera;
 use grains_core::{Frame, WallShape};
@@ -39,10 +42,11 @@ pub use glb::{CHUNK_BIN, CHUNK_JSON, MAGIC};
 pub struct GltfArgs {
     /// The run folder written by `grains run`.
     pub dir: PathBuf,
-    /// Playback speed relative to the simulation: glTF time = simulation time / SPEED
-    /// (0.1 plays ten times slower than real time).
-    #[arg(long, default_value_t = 1.0)]
-    pub speed: f64,
+    /// Playback speed: `auto` gives one Blender frame per kept output frame at --fps (the
+    /// tutorial's 300 frames play as 300 frames at 50 fps); a number S sets glTF time =
+    /// simulation time / S (1 plays in real time, 0.1 ten times slower).
+    #[arg(long, default_value = "auto")]
+    pub speed: String,
     /// Keep every N-th output frame (the last frame is always kept).
     #[arg(long, default_value_t = 1)]
     pub every: usize,
@@ -55,9 +59,21 @@ pub struct GltfArgs {
     /// Render height that open.py sets, pixels.
     #[arg(long, default_value_t = 540)]
     pub height: u32,
-    /// Render engine that open.py sets: EEVEE, WORKBENCH or CYCLES.
-    #[arg(long, default_value = "EEVEE")]
+    /// Render engine that open.py sets: WORKBENCH (quick, with shadows and cavity), EEVEE or CYCLES.
+    #[arg(long, default_value = "WORKBENCH")]
     pub engine: String,
+    /// Colour the particles by this field (Cool-to-Warm map over the whole run, with a colour bar)
+    /// [default: speed for runs of more than 10 particles, else the texture].
+    #[arg(long, value_enum)]
+    pub color_by: Option<ColorField>,
+    /// Texture image (PNG or JPEG) for the spheres, e.g. the tutorial's ptcl_pattern.png: copied
+    /// into DIR/blender/ and wrapped once around each sphere [default: a built-in checker].
+    #[arg(long, value_name = "FILE")]
+    pub texture: Option<PathBuf>,
+    /// Then render the animation to an MP4 (H.264 at --fps) with `blender -b` [FILE default:
+    /// DIR/blender/scene.mp4]. Put it after DIR, or write --mp4=FILE.
+    #[arg(long, value_name = "FILE", num_args = 0..=1)]
+    pub mp4: Option<Option<PathBuf>>,
     /// Segments around the sphere mesh (its rings are half as many).
     #[arg(long, default_value_t = 32)]
     pub segments: u32,
@@ -96,6 +112,10 @@ pub struct Track {
     pub missing: usize,
     /// Particles that appeared after the first frame (not animated).
     pub extra: usize,
+    /// The field the particles are coloured by, if any.
+    pub field: Option<ColorField>,
+    /// That field's value per node and frame, `[node][frame]` flattened (empty without a field).
+    pub values: Vec<f32>,
     n_frames: usize,
     index: HashMap<u64, usize>,
 }
@@ -103,6 +123,11 @@ pub struct Track {
 impl Track {
     /// Start a track for `n_frames` frames, the first of which is `first`.
     pub fn new(first: &Frame, n_frames: usize) -> Result<Track, PostError> {
+        Track::with_field(first, n_frames, None)
+    }
+
+    /// Start a track that also records `field` of every particle at every frame.
+    pub fn with_field(first: &Frame, n_frames: usize, field: Option<ColorField>) -> Result<Track, PostError> {
         let n = first.len();
         if first.id.len() != n || first.radius.len() != n || first.orientation.len() != n {
             return Err(PostError::Usage("frame arrays of unequal length".into()));
@@ -119,6 +144,8 @@ impl Track {
             hi: [f64::NEG_INFINITY; 3],
             missing: 0,
             extra: 0,
+            field,
+            values: if field.is_some() { vec![0.0; n * n_frames] } else { Vec::new() },
             n_frames,
             index,
         };
@@ -185,6 +212,9 @@ impl Track {
                 }
             }
             self.rotation[(i * nf + k) * 4..(i * nf + k + 1) * 4].copy_from_slice(&q);
+            if let Some(f) = self.field {
+                self.values[i * nf + k] = f.value(frame, j) as f32;
+            }
         }
         for i in (0..n).filter(|&i| !seen[i]) {
             self.missing += 1;
@@ -192,6 +222,9 @@ impl Track {
             if k > 0 {
                 self.translation.copy_within(src * 3..src * 3 + 3, dst * 3);
                 self.rotation.copy_within(src * 4..src * 4 + 4, dst * 4);
+                if self.field.is_some() {
+                    self.values[dst] = self.values[src];
+                }
             } else {
                 self.rotation[dst * 4 + 3] = 1.0;
             }
@@ -221,6 +254,34 @@ pub struct SceneOptions {
     /// Per wall of `walls`: `None` when it stands still, else its rigid motion from its position in
     /// `walls` at each of the track's frames: (translation m, rotation quaternion x, y, z, w).
     pub wall_poses: Vec<Option<Vec<RigidKey>>>,
+    /// Per wall of `walls`: the simulation time (s) at which it is removed, if it is.
+    pub wall_removed: Vec<Option<f64>>,
+    /// The up direction (against gravity): the three-quarter camera's and the sun's reference.
+    pub up: [f64; 3],
+    /// Frame the run from the oblique three-quarter direction (the many-particle view) instead
+    /// of the side view along −z.
+    pub three_quarter: bool,
+    /// The box the particles occupy over the whole run (min, max corner, m), which the walls
+    /// are cut to and the camera frames [default: the track's own bounds].
+    pub region: Option<([f64; 3], [f64; 3])>,
+    /// What the spheres look like.
+    pub paint: Paint,
+}
+
+/// The particles' material.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Paint {
+    /// The built-in checker texture, embedded in the GLB.
+    Checker,
+    /// A texture image beside scene.glb, referenced by its file name (URI) and MIME type.
+    Image {
+        /// File name relative to scene.glb.
+        uri: String,
+        /// `image/png` or `image/jpeg`.
+        mime: String,
+    },
+    /// Plain white: open.py colours each particle by its keyed object colour (`--color-by`).
+    Field,
 }
 
 impl Default for SceneOptions {
@@ -234,6 +295,11 @@ impl Default for SceneOptions {
             walls: Vec::new(),
             walls_move: false,
             wall_poses: Vec::new(),
+            wall_removed: Vec::new(),
+            up: [0.0, 1.0, 0.0],
+            three_quarter: false,
+            region: None,
+            paint: Paint::Checker,
         }
     }
 }
@@ -267,8 +333,29 @@ pub fn wall_poses(scene: &grains_core::Scene, times: &[f64]) -> Vec<Option<Vec<R
 
 /// Vertical field of view of the framing camera, rad (40°, as the tutorial's camera).
 pub const CAMERA_YFOV: f64 = 40.0 * std::f64::consts::PI / 180.0;
-/// Direction the sun shines along (not normalised): down, away from the camera and to the right.
-pub const SUN_DIRECTION: [f64; 3] = [0.35, -1.0, -0.6];
+/// For each wall drawn at t = 0 (the order of `Scene::wall_shapes`): the time (s) at which it is
+/// removed, if ever.
+pub fn wall_removed(scene: &grains_core::Scene) -> Vec<Option<f64>> {
+    scene.walls.iter().filter(|w| w.present(0.0)).map(|w| w.remove_at.is_finite().then_some(w.remove_at)).collect()
+}
+
+/// The direction the sun shines along (unit vector) for a camera looking along `forward` with
+/// `up` against gravity: down 1, away from the camera 0.6 and to its right 0.35, so shadows fall
+/// behind and beside the particles where the camera sees them. For the tutorial's side view
+/// (forward −z, up +y) that is (0.35, −1, −0.6), normalised.
+pub fn sun_direction(forward: [f64; 3], up: [f64; 3]) -> [f64; 3] {
+    let u = norm3(up);
+    let f = norm3(forward);
+    let fu = dot(f, u);
+    let mut h = [0, 1, 2].map(|a| f[a] - fu * u[a]);
+    if dot(h, h) < 1e-12 {
+        // Looking straight down or up: any horizontal direction.
+        h = cross(u, if u[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] });
+    }
+    let h = norm3(h);
+    let right = cross(h, u);
+    norm3([0, 1, 2].map(|a| -u[a] + 0.6 * h[a] + 0.35 * right[a]))
+}
 /// Sun illuminance, lux (Blender's importer divides by 683 lm/W: about 2.9 W/m²).
 pub const SUN_LUX: f64 = 2000.0;
 
@@ -409,6 +496,35 @@ pub fn framing_camera(lo: [f64; 3], hi: [f64; 3], aspect: f64) -> CameraPose {
     }
 }
 
+/// The many-particle view: a camera at [`three_quarter_direction`]`(up)` from the centre of the
+/// box `lo..hi` (m), looking at that centre with `up` up, at the distance where every corner of
+/// the box lies inside the view with a 10 % margin on each side (at [`CAMERA_YFOV`]).
+pub fn three_quarter_camera(lo: [f64; 3], hi: [f64; 3], up: [f64; 3], aspect: f64) -> CameraPose {
+    let d = three_quarter_direction(up);
+    let centre = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
+    let f = d.map(|c| -c);
+    let right = norm3(cross(f, up));
+    let cam_up = cross(right, f);
+    let ty = (0.5 * CAMERA_YFOV).tan() / 1.1;
+    let tx = ty * aspect;
+    let mut dist: f64 = 0.0;
+    for c in 0..8 {
+        let corner = [0, 1, 2].map(|a| if c >> a & 1 == 0 { lo[a] } else { hi[a] });
+        let r = [0, 1, 2].map(|a| corner[a] - centre[a]);
+        let (x, y, z) = (dot(r, right), dot(r, cam_up), dot(r, d));
+        dist = dist.max(z + x.abs() / tx).max(z + y.abs() / ty);
+    }
+    let dist = if dist > 0.0 && dist.is_finite() { dist } else { 1.0 };
+    let size = (0..3).map(|a| hi[a] - lo[a]).fold(0.0f64, f64::max).max(1e-9);
+    CameraPose {
+        position: [0, 1, 2].map(|a| centre[a] + d[a] * dist),
+        rotation: look_rotation(f, up),
+        yfov: CAMERA_YFOV,
+        znear: dist * 0.01,
+        zfar: (dist + size) * 100.0,
+    }
+}
+
 fn scene_camera(cam: &Camera, lo: [f64; 3], hi: [f64; 3]) -> CameraPose {
     let fwd = [cam.look_at[0] - cam.position[0], cam.look_at[1] - cam.position[1], cam.look_at[2] - cam.position[2]];
     let dist = dot(fwd, fwd).sqrt().max(1e-9);
@@ -420,23 +536,6 @@ fn scene_camera(cam: &Camera, lo: [f64; 3], hi: [f64; 3]) -> CameraPose {
         znear: dist * 0.01,
         zfar: (dist + size) * 100.0,
     }
-}
-
-/// Corners (m) of the square drawn for a plane wall: centred at the projection of the box's centre
-/// onto the plane, side 1.5 × the box's diagonal, so it reaches past everything the particles visit.
-pub fn wall_quad(point: [f64; 3], normal: [f64; 3], lo: [f64; 3], hi: [f64; 3]) -> [[f64; 3]; 4] {
-    let n = norm3(normal);
-    let c = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
-    let d = dot([c[0] - point[0], c[1] - point[1], c[2] - point[2]], n);
-    let c = [c[0] - d * n[0], c[1] - d * n[1], c[2] - d * n[2]];
-    let diag = ((0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>()).sqrt();
-    let half = 0.75 * diag.max(1e-3);
-    let e = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-    let u = norm3(cross(n, e));
-    let v = cross(n, u);
-    let corner = |a: f64, b: f64| [0, 1, 2].map(|k| c[k] + half * (a * u[k] + b * v[k]));
-    // u × v = n: (−,−), (+,−), (+,+), (−,+) runs counter-clockwise seen from the normal's side.
-    [corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)]
 }
 
 fn min_max3(v: &[[f32; 3]]) -> (Value, Value) {
@@ -454,6 +553,9 @@ fn min_max3(v: &[[f32; 3]]) -> (Value, Value) {
 fn vec3_bytes(v: &[[f32; 3]]) -> Vec<u8> {
     v.iter().flatten().flat_map(|c| c.to_le_bytes()).collect()
 }
+
+/// The walls' colour (linear RGBA): a blue-grey.
+pub const WALL_COLOUR: [f64; 4] = [0.55, 0.57, 0.6, 1.0];
 
 /// Tint of material `k` multiplied onto the checker texture, so that materials tell apart.
 fn tint(k: u32) -> [f64; 4] {
@@ -490,6 +592,55 @@ pub struct SceneSummary {
     pub n_walls: usize,
     /// A note for the user about the walls, when they move: they are drawn at their start position.
     pub walls_note: Option<String>,
+    /// The camera written.
+    pub camera: CameraPose,
+    /// The direction the sun shines along (unit vector).
+    pub sun: [f64; 3],
+    /// The region the walls were cut to and the camera frames (min, max corner, m).
+    pub region: ([f64; 3], [f64; 3]),
+}
+
+/// The mean position of the particles in the track's first frame, m.
+fn particles_centre(track: &Track) -> Option<[f64; 3]> {
+    let (n, nf) = (track.n_particles(), track.n_frames);
+    (n > 0 && nf > 0).then(|| {
+        let mut c = [0.0; 3];
+        for i in 0..n {
+            for (a, s) in c.iter_mut().enumerate() {
+                *s += track.translation[i * nf * 3 + a] as f64 / n as f64;
+            }
+        }
+        c
+    })
+}
+
+/// The triangles of a mesh, each wound counter-clockwise seen from the side of `target` (m), so
+/// that its front face looks at `target` (a triangle through `target` is left as it is).
+pub fn face_towards(vertices: &[[f64; 3]], triangles: &[[u32; 3]], target: [f64; 3]) -> Vec<[u32; 3]> {
+    triangles
+        .iter()
+        .map(|t| {
+            let Some(p) = t.iter().map(|&i| vertices.get(i as usize)).collect::<Option<Vec<_>>>() else {
+                return *t;
+            };
+            let e1 = [0, 1, 2].map(|a| p[1][a] - p[0][a]);
+            let e2 = [0, 1, 2].map(|a| p[2][a] - p[0][a]);
+            let c = [0, 1, 2].map(|a| target[a] - (p[0][a] + p[1][a] + p[2][a]) / 3.0);
+            if dot(cross(e1, e2), c) < 0.0 {
+                [t[0], t[2], t[1]]
+            } else {
+                *t
+            }
+        })
+        .collect()
+}
+
+/// `v` turned by the unit quaternion `q = [x, y, z, w]`.
+fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    let u = [q[0], q[1], q[2]];
+    let t = cross(u, v).map(|c| 2.0 * c);
+    let ut = cross(u, t);
+    [0, 1, 2].map(|a| v[a] + q[3] * t[a] + ut[a])
 }
 
 /// Write the GLB of `track` to `path` (atomically).
@@ -554,7 +705,13 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
     };
     let v = bin.bytes(ibytes, Some(glb::ELEMENT_ARRAY_BUFFER));
     let a_idx = add_accessor(json!({"bufferView": v, "componentType": itype, "count": idx.len(), "type": "SCALAR"}));
-    let v_img = bin.bytes(checker_png()?, None);
+    let image = match &opts.paint {
+        Paint::Checker => {
+            Some(json!({"bufferView": bin.bytes(checker_png()?, None), "mimeType": "image/png", "name": "checker"}))
+        }
+        Paint::Image { uri, mime } => Some(json!({"uri": uri, "mimeType": mime, "name": "texture"})),
+        Paint::Field => None,
+    };
 
     // Materials: one per particle material used, all with the checker; then the walls' grey.
     let mut used: Vec<u32> = track.material.clone();
@@ -562,16 +719,18 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
     used.dedup();
     let mut materials: Vec<Value> = used
         .iter()
-        .map(|&m| {
-            json!({"name": format!("particle_material_{m}"), "pbrMetallicRoughness": {
-                "baseColorTexture": {"index": 0}, "baseColorFactor": tint(m), "metallicFactor": 0.0, "roughnessFactor": 0.55}})
+        .map(|&m| match &image {
+            Some(_) => json!({"name": format!("particle_material_{m}"), "pbrMetallicRoughness": {
+                "baseColorTexture": {"index": 0}, "baseColorFactor": tint(m), "metallicFactor": 0.0, "roughnessFactor": 0.55}}),
+            // Coloured by a field: white here; open.py feeds the keyed object colour in.
+            None => json!({"name": format!("particle_material_{m}"), "pbrMetallicRoughness": {
+                "baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.55}}),
         })
         .collect();
+    // Walls: single-sided, their front faces towards the particles, so that a wall between the
+    // camera and the particles shows its back and is culled (glTF 2.0 spec 3.9.5, doubleSided).
     let wall_material = materials.len();
-    materials.push(json!({"name": "wall", "pbrMetallicRoughness": {"baseColorFactor": [0.55, 0.57, 0.6, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.9}}));
-    // Mesh walls: their triangles' winding need not be consistent (STL files), so both faces show.
-    let mesh_wall_material = materials.len();
-    materials.push(json!({"name": "wall_mesh", "doubleSided": true, "pbrMetallicRoughness": {"baseColorFactor": [0.55, 0.57, 0.6, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.9}}));
+    materials.push(json!({"name": "wall", "pbrMetallicRoughness": {"baseColorFactor": WALL_COLOUR, "metallicFactor": 0.0, "roughnessFactor": 0.9}}));
     let sphere_mesh = |m: u32, name: String| {
         let mi = used.binary_search(&m).unwrap_or(0);
         json!({"name": name, "primitives": [{"attributes": {"POSITION": a_pos, "NORMAL": a_nrm, "TEXCOORD_0": a_uv}, "indices": a_idx, "material": mi, "mode": 4}]})
@@ -617,103 +776,70 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
         channels.push(json!({"sampler": 2 * i + 1, "target": {"node": i, "path": "rotation"}}));
     }
 
-    // Walls.
-    let (lo, hi) = if n > 0 { (track.lo, track.hi) } else { ([-1.0; 3], [1.0; 3]) };
-    let quad_idx = bin
-        .bytes([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()).collect(), Some(glb::ELEMENT_ARRAY_BUFFER));
-    let a_quad_idx = add_accessor(json!({"bufferView": quad_idx, "componentType": 5123, "count": 6, "type": "SCALAR"}));
+    // Walls: each plane as the container's finite face (cut by the other planes and the region the
+    // particles occupy over the run), each finite wall as its triangles, all facing the particles.
+    let (lo, hi) = opts.region.unwrap_or(if n > 0 { (track.lo, track.hi) } else { ([-1.0; 3], [1.0; 3]) });
+    let target = particles_centre(track).unwrap_or([0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a])));
+    let drawn = drawn_walls(&opts.walls, lo, hi);
     let mut n_walls = 0;
-    // A moving wall's node is keyed like a particle's: translation and rotation at the output times.
-    /// Key wall `k`'s node `node` like a particle's; its first pose, or `None` when it stands still.
-    #[allow(clippy::too_many_arguments)]
-    fn animate<'a>(
-        wall_keys: &'a [Option<(Vec<f32>, Vec<f32>)>],
-        k: usize,
-        node: usize,
-        nf: usize,
-        a_time: usize,
-        bin: &mut glb::Bin<'a>,
-        samplers: &mut Vec<Value>,
-        channels: &mut Vec<Value>,
-        accessors: &mut dyn FnMut(Value) -> usize,
-    ) -> Option<([f32; 3], [f32; 4])> {
-        let (tr, ro) = wall_keys.get(k)?.as_ref()?;
-        let vt = bin.f32s(tr, None);
-        let at = accessors(json!({"bufferView": vt, "componentType": 5126, "count": nf, "type": "VEC3"}));
-        let vr = bin.f32s(ro, None);
-        let ar = accessors(json!({"bufferView": vr, "componentType": 5126, "count": nf, "type": "VEC4"}));
-        samplers.push(json!({"input": a_time, "output": at, "interpolation": "LINEAR"}));
-        channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node, "path": "translation"}}));
-        samplers.push(json!({"input": a_time, "output": ar, "interpolation": "LINEAR"}));
-        channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node, "path": "rotation"}}));
-        Some(([tr[0], tr[1], tr[2]], [ro[0], ro[1], ro[2], ro[3]]))
-    }
-    for (k, w) in opts.walls.iter().enumerate() {
-        let (point, normal) = match w {
-            WallShape::Plane { point, normal } => (point, normal),
-            WallShape::Mesh { vertices, triangles } => {
-                let idx: Vec<u32> = triangles
-                    .iter()
-                    .filter(|t| t.iter().all(|&i| (i as usize) < vertices.len()))
-                    .flatten()
-                    .copied()
-                    .collect();
-                if idx.is_empty() {
-                    continue;
-                }
-                let pos: Vec<[f32; 3]> = vertices.iter().map(|v| v.map(|x| x as f32)).collect();
-                let (wmin, wmax) = min_max3(&pos);
-                let v = bin.bytes(vec3_bytes(&pos), Some(glb::ARRAY_BUFFER));
-                let ap = add_accessor(json!({"bufferView": v, "componentType": 5126, "count": pos.len(),
-                    "type": "VEC3", "min": wmin, "max": wmax}));
-                let (ibytes, itype) = if pos.len() <= u16::MAX as usize {
-                    (idx.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect(), 5123)
-                } else {
-                    (idx.iter().flat_map(|&i| i.to_le_bytes()).collect(), 5125)
-                };
-                let v = bin.bytes(ibytes, Some(glb::ELEMENT_ARRAY_BUFFER));
-                let ai = add_accessor(
-                    json!({"bufferView": v, "componentType": itype, "count": idx.len(), "type": "SCALAR"}),
-                );
-                meshes.push(json!({"name": format!("wall_{k}"), "primitives": [{"attributes": {"POSITION": ap},
-                    "indices": ai, "material": mesh_wall_material, "mode": 4}]}));
-                let node = nodes.len();
-                match animate(
-                    &wall_keys,
-                    k,
-                    node,
-                    nf,
-                    a_time,
-                    &mut bin,
-                    &mut samplers,
-                    &mut channels,
-                    &mut add_accessor,
-                ) {
-                    Some((t, r)) => nodes.push(
-                        json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1, "translation": t, "rotation": r}),
-                    ),
-                    None => nodes.push(json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1})),
-                }
-                n_walls += 1;
-                continue;
-            }
+    for (k, (wall, face)) in opts.walls.iter().zip(&drawn).enumerate() {
+        let WallShape::Mesh { vertices, triangles } = face else { continue };
+        // A plane's face is counter-clockwise seen from the side its normal points to, the
+        // particles' side; a finite wall's triangles (STL files need not be consistent) are each
+        // turned to face the particles' centre at the start.
+        let triangles = match wall {
+            WallShape::Plane { .. } => triangles.clone(),
+            WallShape::Mesh { .. } => face_towards(vertices, triangles, target),
         };
-        let corners = wall_quad(*point, *normal, lo, hi).map(|c| c.map(|x| x as f32));
-        let nrm = norm3(*normal).map(|x| x as f32);
-        let (wmin, wmax) = min_max3(&corners);
-        let v = bin.bytes(vec3_bytes(&corners), Some(glb::ARRAY_BUFFER));
-        let ap = add_accessor(
-            json!({"bufferView": v, "componentType": 5126, "count": 4, "type": "VEC3", "min": wmin, "max": wmax}),
-        );
-        let v = bin.bytes(vec3_bytes(&[nrm; 4]), Some(glb::ARRAY_BUFFER));
-        let an = add_accessor(json!({"bufferView": v, "componentType": 5126, "count": 4, "type": "VEC3"}));
-        meshes.push(json!({"name": format!("wall_{k}"), "primitives": [{"attributes": {"POSITION": ap, "NORMAL": an}, "indices": a_quad_idx, "material": wall_material, "mode": 4}]}));
-        let node = nodes.len();
-        match animate(&wall_keys, k, node, nf, a_time, &mut bin, &mut samplers, &mut channels, &mut add_accessor) {
-            Some((t, r)) => nodes
-                .push(json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1, "translation": t, "rotation": r})),
-            None => nodes.push(json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1})),
+        let idx: Vec<u32> =
+            triangles.iter().filter(|t| t.iter().all(|&i| (i as usize) < vertices.len())).flatten().copied().collect();
+        if idx.is_empty() {
+            continue;
         }
+        let pos: Vec<[f32; 3]> = vertices.iter().map(|v| v.map(|x| x as f32)).collect();
+        let (wmin, wmax) = min_max3(&pos);
+        let v = bin.bytes(vec3_bytes(&pos), Some(glb::ARRAY_BUFFER));
+        let ap = add_accessor(
+            json!({"bufferView": v, "componentType": 5126, "count": pos.len(), "type": "VEC3", "min": wmin, "max": wmax}),
+        );
+        let (ibytes, itype) = if pos.len() <= u16::MAX as usize {
+            (idx.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect(), 5123)
+        } else {
+            (idx.iter().flat_map(|&i| i.to_le_bytes()).collect(), 5125)
+        };
+        let v = bin.bytes(ibytes, Some(glb::ELEMENT_ARRAY_BUFFER));
+        let ai = add_accessor(json!({"bufferView": v, "componentType": itype, "count": idx.len(), "type": "SCALAR"}));
+        meshes.push(json!({"name": format!("wall_{k}"), "primitives": [{"attributes": {"POSITION": ap},
+            "indices": ai, "material": wall_material, "mode": 4}]}));
+        let node = nodes.len();
+        let mut wall_node = json!({"name": format!("wall_{k}"), "mesh": meshes.len() - 1});
+        // A moving wall's node is keyed like a particle's: translation and rotation at the output times.
+        if let Some((tr, ro)) = wall_keys.get(k).and_then(|w| w.as_ref()) {
+            let vt = bin.f32s(tr, None);
+            let at = add_accessor(json!({"bufferView": vt, "componentType": 5126, "count": nf, "type": "VEC3"}));
+            let vr = bin.f32s(ro, None);
+            let ar = add_accessor(json!({"bufferView": vr, "componentType": 5126, "count": nf, "type": "VEC4"}));
+            samplers.push(json!({"input": a_time, "output": at, "interpolation": "LINEAR"}));
+            channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node, "path": "translation"}}));
+            samplers.push(json!({"input": a_time, "output": ar, "interpolation": "LINEAR"}));
+            channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node, "path": "rotation"}}));
+            wall_node["translation"] = json!([tr[0], tr[1], tr[2]]);
+            wall_node["rotation"] = json!([ro[0], ro[1], ro[2], ro[3]]);
+        }
+        // A wall removed during the run (an orifice's plug) shrinks to nothing at that time (STEP).
+        if let Some(t_rm) = opts.wall_removed.get(k).copied().flatten() {
+            let t_rm = (t_rm / opts.speed) as f32;
+            if t_rm > times[0] && t_rm <= times[nf - 1] {
+                let v = bin.bytes([times[0], t_rm].iter().flat_map(|t| t.to_le_bytes()).collect(), None);
+                let a_in = add_accessor(json!({"bufferView": v, "componentType": 5126, "count": 2, "type": "SCALAR",
+                    "min": [times[0]], "max": [t_rm]}));
+                let v = bin.bytes([1f32, 1.0, 1.0, 0.0, 0.0, 0.0].iter().flat_map(|t| t.to_le_bytes()).collect(), None);
+                let a_out = add_accessor(json!({"bufferView": v, "componentType": 5126, "count": 2, "type": "VEC3"}));
+                samplers.push(json!({"input": a_in, "output": a_out, "interpolation": "STEP"}));
+                channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node, "path": "scale"}}));
+            }
+        }
+        nodes.push(wall_node);
         n_walls += 1;
     }
     let animated = opts.wall_poses.iter().filter(|p| p.is_some()).count();
@@ -723,15 +849,16 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
     // Camera and sun.
     let cam = match &opts.camera {
         Some(c) => scene_camera(c, lo, hi),
+        None if opts.three_quarter => three_quarter_camera(lo, hi, opts.up, opts.aspect),
         None => framing_camera(lo, hi, opts.aspect),
     };
     nodes.push(json!({"name": "camera", "camera": 0, "translation": cam.position, "rotation": cam.rotation}));
     let size = (0..3).map(|a| hi[a] - lo[a]).fold(0.0f64, f64::max);
     let centre = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
-    let sd = norm3(SUN_DIRECTION);
+    let sd = sun_direction(rotate(cam.rotation, [0.0, 0.0, -1.0]), opts.up);
     let sun_at = [0, 1, 2].map(|a| centre[a] - sd[a] * size);
     nodes.push(json!({"name": "sun", "extensions": {"KHR_lights_punctual": {"light": 0}},
-        "translation": sun_at, "rotation": look_rotation(sd, [0.0, 1.0, 0.0])}));
+        "translation": sun_at, "rotation": look_rotation(sd, opts.up)}));
 
     let bin_len = bin.padded_len();
     let mut root = json!({
@@ -743,14 +870,16 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
         "nodes": nodes,
         "meshes": meshes,
         "materials": materials,
-        "textures": [{"sampler": 0, "source": 0}],
-        "samplers": [{"magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 33071}],
-        "images": [{"bufferView": v_img, "mimeType": "image/png", "name": "checker"}],
         "cameras": [{"name": "camera", "type": "perspective", "perspective": {"yfov": cam.yfov, "aspectRatio": opts.aspect, "znear": cam.znear, "zfar": cam.zfar}}],
         "accessors": accessors,
         "bufferViews": std::mem::take(&mut bin.views),
         "buffers": [{"byteLength": bin_len}],
     });
+    if let Some(img) = image {
+        root["textures"] = json!([{"sampler": 0, "source": 0}]);
+        root["samplers"] = json!([{"magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 33071}]);
+        root["images"] = json!([img]);
+    }
     if n > 0 && nf > 1 {
         root["animations"] = json!([{"name": "simulation", "samplers": samplers, "channels": channels}]);
     }
@@ -767,6 +896,9 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
         n_particles: n,
         n_walls,
         walls_note,
+        camera: cam,
+        sun: sd,
+        region: (lo, hi),
     })
 }
 
@@ -782,8 +914,9 @@ pub fn kept_frames(n_frames: usize, every: usize) -> Vec<usize> {
 
 const OPEN_PY: &str = include_str!("open.py");
 
-/// The Blender script `open.py` for a scene exported with these settings.
-pub fn open_py(fps: u32, width: u32, height: u32, engine: &str, speed: f64, run_dir: &Path) -> String {
+/// The Blender script `open.py` for a scene exported with these settings; `info` is the JSON
+/// object it reads its scene facts from (`size`, `radius`, `colors`, `mp4`: see open.py).
+pub fn open_py(fps: u32, width: u32, height: u32, engine: &str, speed: f64, run_dir: &Path, info: &Value) -> String {
     OPEN_PY
         .replace("@VERSION@", grains_core::VERSION)
         .replace("@RUN_DIR@", &run_dir.display().to_string().replace(['\n', '\r'], " "))
@@ -792,6 +925,97 @@ pub fn open_py(fps: u32, width: u32, height: u32, engine: &str, speed: f64, run_
         .replace("@HEIGHT@", &height.to_string())
         .replace("@ENGINE@", engine)
         .replace("@SPEED@", &format!("{speed:?}"))
+        // JSON is a Python literal once true/false/null are names; ASCII-only, no quotes' trouble.
+        .replace(
+            "@INFO@",
+            &serde_json::to_string(info).unwrap_or_else(|_| "{}".into()).replace('\\', "\\\\").replace('\'', "\\'"),
+        )
+}
+
+/// `--speed`: `auto` (None) or a positive number.
+pub fn parse_speed(text: &str) -> Result<Option<f64>, PostError> {
+    if text.eq_ignore_ascii_case("auto") {
+        return Ok(None);
+    }
+    match text.parse::<f64>() {
+        Ok(s) if s > 0.0 && s.is_finite() => Ok(Some(s)),
+        _ => Err(PostError::Usage(format!("--speed {text}: must be `auto` or a positive number"))),
+    }
+}
+
+/// The speed `--speed auto` picks: the one that puts the kept frames one Blender frame apart at
+/// `fps` (first to last frame over as many frames less one); 1 for a single frame.
+pub fn auto_speed(times: &[f64], fps: u32) -> f64 {
+    let n = times.len();
+    let span = if n > 1 { times[n - 1] - times[0] } else { 0.0 };
+    if n > 1 && span > 0.0 && span.is_finite() && fps > 0 {
+        span * fps as f64 / (n - 1) as f64
+    } else {
+        1.0
+    }
+}
+
+/// The colour (linear RGB) of a field value: ParaView's Cool-to-Warm map (the one `grains render`
+/// uses) at its place in `range`.
+pub fn field_colour(value: f64, range: [f64; 2]) -> [f32; 3] {
+    let c = cool_warm(normalise(value, range[0], range[1]));
+    [c.x, c.y, c.z]
+}
+
+/// File names of the colour keys beside scene.glb.
+pub const COLORS_JSON: &str = "colors.json";
+/// The binary part: the field's values, f32 `[node][frame]`, then their colours, linear RGB f32
+/// `[node][frame][3]`, all little-endian.
+pub const COLORS_BIN: &str = "colors.bin";
+/// The colour bar, an RGBA PNG of the render's size, laid over each frame by open.py.
+pub const COLORBAR_PNG: &str = "colorbar.png";
+
+/// Write `colors.json` and `colors.bin` into `dir` for the track's field over `range`, with the
+/// glTF key times `key_times` (s) of its frames.
+pub fn write_colors(track: &Track, range: [f64; 2], key_times: &[f64], dir: &Path) -> Result<(), PostError> {
+    let field = track.field.ok_or_else(|| PostError::Usage("no field to colour by".into()))?;
+    let mut bin: Vec<u8> = Vec::with_capacity(track.values.len() * 16);
+    bin.extend(track.values.iter().flat_map(|v| v.to_le_bytes()));
+    for &v in &track.values {
+        for c in field_colour(v as f64, range) {
+            bin.extend(c.to_le_bytes());
+        }
+    }
+    let meta = json!({
+        "field": field.name(), "title": field.title(), "range": range,
+        "colormap": "Cool to Warm (Moreland 2009), linear RGB",
+        "nodes": track.ids.iter().map(|&id| particle_node_name(id)).collect::<Vec<_>>(),
+        "n_frames": track.n_frames(), "times": key_times, "bin": COLORS_BIN, "colorbar": COLORBAR_PNG,
+    });
+    let io = |p: &Path, e: std::io::Error| PostError::io(format!("writing {}", p.display()), e);
+    let (pj, pb) = (dir.join(COLORS_JSON), dir.join(COLORS_BIN));
+    write_atomic(&pb, &bin).map_err(|e| io(&pb, e))?;
+    write_atomic(&pj, meta.to_string().as_bytes()).map_err(|e| io(&pj, e))?;
+    Ok(())
+}
+
+/// The colour bar of `grains render` (its strip, title and labels) as an RGBA PNG of the render's
+/// size, transparent around it: drawn once over black and once over white, which gives each
+/// pixel's opacity and colour.
+pub fn colour_bar_png(width: u32, height: u32, range: [f64; 2], title: &str) -> Result<Vec<u8>, PostError> {
+    let (w, h) = (width as usize, height as usize);
+    let draw = |bg: u8| {
+        let mut rgb = vec![bg; w * h * 3];
+        crate::render::overlay::Canvas { rgb: &mut rgb, width: w, height: h }.colour_bar(range[0], range[1], title);
+        rgb
+    };
+    let (black, white) = (draw(0), draw(255));
+    let img = image::RgbaImage::from_fn(width, height, |x, y| {
+        let i = (y as usize * w + x as usize) * 3;
+        let a = (0..3).map(|c| 1.0 - (white[i + c] as f32 - black[i + c] as f32) / 255.0).sum::<f32>() / 3.0;
+        let a = a.clamp(0.0, 1.0);
+        let px = [0, 1, 2].map(|c| if a > 0.0 { (black[i + c] as f32 / a).round().min(255.0) as u8 } else { 0 });
+        image::Rgba([px[0], px[1], px[2], (a * 255.0).round() as u8])
+    });
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png)
+        .map_err(|e| PostError::External(format!("encoding colour bar PNG: {e}")))?;
+    Ok(out.into_inner())
 }
 
 /// Blender's name of a render engine given as EEVEE, WORKBENCH or CYCLES (any case, with or
@@ -809,21 +1033,43 @@ pub fn blender_engine(name: &str) -> Option<&'static str> {
 /// Run the command.
 pub fn run(args: &GltfArgs) -> Result<(), PostError> {
     let engine = blender_engine(&args.engine)
-        .ok_or_else(|| PostError::Usage(format!("--engine {}: choose EEVEE, WORKBENCH or CYCLES", args.engine)))?;
+        .ok_or_else(|| PostError::Usage(format!("--engine {}: choose WORKBENCH, EEVEE or CYCLES", args.engine)))?;
     if args.fps == 0 || args.width == 0 || args.height == 0 || args.every == 0 {
         return Err(PostError::Usage("--fps, --width, --height and --every must be at least 1".into()));
     }
     if !(3..=512).contains(&args.segments) {
         return Err(PostError::Usage(format!("--segments {}: must be between 3 and 512", args.segments)));
     }
-    if !(args.speed > 0.0 && args.speed.is_finite()) {
-        return Err(PostError::Usage(format!("--speed {}: must be a positive number", args.speed)));
+    let speed_arg = parse_speed(&args.speed)?;
+    if args.color_by.is_some() && args.texture.is_some() {
+        return Err(PostError::Usage("--color-by and --texture: choose one".into()));
     }
+    let texture_ext = match &args.texture {
+        Some(t) => {
+            let ext = t.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+            if !["png", "jpg", "jpeg"].contains(&ext.as_str()) {
+                return Err(PostError::Usage(format!("--texture {}: a .png or .jpg image", t.display())));
+            }
+            if !t.is_file() {
+                return Err(PostError::Missing { path: t.clone(), what: "no such texture image".into() });
+            }
+            Some(ext)
+        }
+        None => None,
+    };
     let start = std::time::Instant::now();
     let run = RunDir::open(&args.dir)?;
     if run.frames.is_empty() {
         return Err(PostError::Missing { path: args.dir.join("particles.pvd"), what: "no frames listed".into() });
     }
+    // Every frame, once: the region the walls are cut to and the colour range, over the whole run.
+    let survey = run.survey()?;
+    let many = many_particles(survey.max_particles);
+    let field = match (args.color_by, &args.texture) {
+        (Some(f), _) => Some(f),
+        (None, Some(_)) => None,
+        (None, None) => many.then_some(ColorField::Speed),
+    };
     let keep = kept_frames(run.frames.len(), args.every);
     let first = run.read_frame(keep[0])?;
     // 28 bytes a particle a frame of animation data, about 0.63 kB of JSON a particle: refuse before
@@ -841,7 +1087,7 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
             run.frames.len().div_ceil(frames_fit.max(1) as usize).max(2)
         )));
     }
-    let mut track = Track::new(&first, keep.len())?;
+    let mut track = Track::with_field(&first, keep.len(), field)?;
     drop(first);
     for &k in &keep[1..] {
         track.push(&run.read_frame(k)?)?;
@@ -852,6 +1098,7 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
             track.missing, track.extra
         );
     }
+    let speed = speed_arg.unwrap_or_else(|| auto_speed(&track.times, args.fps));
     let out = args.dir.join("blender");
     std::fs::create_dir_all(&out).map_err(|e| PostError::io(format!("creating {}", out.display()), e))?;
     let camera = if args.scene_camera {
@@ -864,8 +1111,21 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
     } else {
         None
     };
+    let paint = match (&args.texture, texture_ext) {
+        (Some(t), Some(ext)) => {
+            let name = format!("texture.{ext}");
+            std::fs::copy(t, out.join(&name))
+                .map_err(|e| PostError::io(format!("copying {} into {}", t.display(), out.display()), e))?;
+            Paint::Image { uri: name, mime: if ext == "png" { "image/png".into() } else { "image/jpeg".into() } }
+        }
+        _ if field.is_some() => Paint::Field,
+        _ => Paint::Checker,
+    };
+    let g = run.scene.gravity;
+    let gl = dot(g, g).sqrt();
+    let up = if gl > 0.0 && gl.is_finite() { g.map(|c| -c / gl) } else { [0.0, 1.0, 0.0] };
     let opts = SceneOptions {
-        speed: args.speed,
+        speed,
         segments: args.segments,
         mesh_per_particle: args.mesh_per_particle,
         aspect: args.width as f64 / args.height as f64,
@@ -873,28 +1133,111 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
         walls: if args.no_walls { Vec::new() } else { run.walls() },
         walls_move: run.walls_move(),
         wall_poses: if args.no_walls { Vec::new() } else { wall_poses(&run.scene, &track.times) },
+        wall_removed: if args.no_walls { Vec::new() } else { wall_removed(&run.scene) },
+        up,
+        three_quarter: many,
+        region: (survey.max_particles > 0).then_some((survey.lo, survey.hi)),
+        paint,
     };
     let glb_path = out.join("scene.glb");
     let s = write_scene(&track, &opts, &glb_path)?;
+    let colors = match field {
+        Some(f) => {
+            let mut range = survey.color_range(f);
+            // Float noise at the low end of a magnitude (a resting bead's 2e-15 m/s) reads as 0.
+            if range[0] > 0.0 && range[0] <= 1e-9 * range[1] {
+                range[0] = 0.0;
+            }
+            let key_times: Vec<f64> = track.times.iter().map(|t| t / speed).collect();
+            write_colors(&track, range, &key_times, &out)?;
+            let bar = out.join(COLORBAR_PNG);
+            write_atomic(&bar, &colour_bar_png(args.width, args.height, range, f.title())?)
+                .map_err(|e| PostError::io(format!("writing {}", bar.display()), e))?;
+            println!(
+                "colour by {} over the whole run: {} .. {} ({} frames), keys in {}",
+                f.name(),
+                range[0],
+                range[1],
+                survey.n_frames,
+                out.join(COLORS_JSON).display()
+            );
+            Some(COLORS_JSON)
+        }
+        None => {
+            for stale in [COLORS_JSON, COLORS_BIN, COLORBAR_PNG] {
+                let _ = std::fs::remove_file(out.join(stale));
+            }
+            None
+        }
+    };
+    let (lo, hi) = s.region;
+    let info = json!({
+        "size": (0..3).map(|a| hi[a] - lo[a]).fold(0.0f64, f64::max),
+        "radius": survey.max_radius,
+        "colors": colors,
+        "mp4": "scene.mp4",
+    });
     let py = out.join("open.py");
     let run_dir = std::fs::canonicalize(&args.dir).unwrap_or_else(|_| args.dir.clone());
-    write_atomic(&py, open_py(args.fps, args.width, args.height, engine, args.speed, &run_dir).as_bytes())
+    write_atomic(&py, open_py(args.fps, args.width, args.height, engine, speed, &run_dir, &info).as_bytes())
         .map_err(|e| PostError::io(format!("writing {}", py.display()), e))?;
     println!(
-        "wrote {} ({:.2} MB, {} particles, {} keys, t = {:.6}..{:.6} s) in {:.2} s",
+        "wrote {} ({:.2} MB, {} particles, {} keys = Blender frames {:.0}..{:.0} at {} fps, t = {:.6}..{:.6} s) in {:.2} s",
         glb_path.display(),
         s.bytes as f64 / 1e6,
         s.n_particles,
         s.n_keys,
-        s.time_range.0,
-        s.time_range.1,
+        s.time_range.0 * args.fps as f64,
+        s.time_range.1 * args.fps as f64,
+        args.fps,
+        track.times[0],
+        track.times[track.times.len() - 1],
         start.elapsed().as_secs_f64()
     );
     if let Some(note) = &s.walls_note {
         println!("note: {note}");
     }
     println!("wrote {}", py.display());
-    println!("render: blender -b -P {} -a", py.display());
+    match &args.mp4 {
+        None => println!("render: blender -b -P {} -a", py.display()),
+        Some(file) => {
+            let file = file.clone().unwrap_or_else(|| out.join("scene.mp4"));
+            render_mp4(&py, &file)?;
+        }
+    }
+    Ok(())
+}
+
+/// `blender -b -P open.py -a -- --mp4 FILE`: render the whole animation to an MP4 (the Blender
+/// program is `$GRAINS_BLENDER`, else `blender` on the PATH).
+fn render_mp4(py: &Path, file: &Path) -> Result<(), PostError> {
+    let blender = std::env::var_os("GRAINS_BLENDER").unwrap_or_else(|| "blender".into());
+    let file = if file.is_absolute() {
+        file.to_path_buf()
+    } else {
+        std::env::current_dir().map(|d| d.join(file)).unwrap_or_else(|_| file.to_path_buf())
+    };
+    println!("rendering {} with {} -b -P {} -a -- --mp4 ...", file.display(), blender.to_string_lossy(), py.display());
+    let start = std::time::Instant::now();
+    let status = std::process::Command::new(&blender)
+        .arg("-b")
+        .arg("-P")
+        .arg(py)
+        .arg("-a")
+        .arg("--")
+        .arg("--mp4")
+        .arg(&file)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .map_err(|e| PostError::External(format!("--mp4: cannot start {} ({e})", blender.to_string_lossy())))?;
+    if !status.success() || !file.is_file() {
+        return Err(PostError::External(format!(
+            "--mp4: blender failed ({status}); run `blender -b -P {} -a -- --mp4 {}` to see why",
+            py.display(),
+            file.display()
+        )));
+    }
+    println!("wrote {} in {:.1} s", file.display(), start.elapsed().as_secs_f64());
     Ok(())
 }
 

@@ -292,27 +292,6 @@ fn framing_camera_fits_the_tutorial_run() {
 }
 
 #[test]
-fn wall_quad_lies_on_the_plane_and_faces_the_particles() {
-    let (p, n) = ([0.0, -0.5, 0.0], [0.0, 2.0, 0.0]);
-    let (lo, hi) = ([0.0, 0.0, 0.0], [1.0, 1.0, 1.0]);
-    let q = wall_quad(p, n, lo, hi);
-    let diag = 3f64.sqrt();
-    for c in &q {
-        assert!((c[1] + 0.5).abs() < 1e-12, "corner {c:?} off the plane y = −0.5");
-    }
-    // Side 1.5 × diagonal, centred under the box centre (0.5, ·, 0.5).
-    let side = ((q[1][0] - q[0][0]).powi(2) + (q[1][2] - q[0][2]).powi(2)).sqrt();
-    assert!((side - 1.5 * diag).abs() < 1e-12);
-    let cx = q.iter().map(|c| c[0]).sum::<f64>() / 4.0;
-    let cz = q.iter().map(|c| c[2]).sum::<f64>() / 4.0;
-    assert!((cx - 0.5).abs() < 1e-12 && (cz - 0.5).abs() < 1e-12);
-    // Counter-clockwise seen from the side the normal points to (front face towards the particles).
-    let e1 = [q[1][0] - q[0][0], q[1][1] - q[0][1], q[1][2] - q[0][2]];
-    let e2 = [q[2][0] - q[0][0], q[2][1] - q[0][1], q[2][2] - q[0][2]];
-    assert!(dot(cross(e1, e2), n) > 0.0);
-}
-
-#[test]
 fn missing_particles_hold_their_last_pose() {
     let mut frames = synthetic_frames(3, 4);
     // Frame 2 lacks particle 1 and lists the others in another order.
@@ -371,7 +350,8 @@ fn open_py_is_filled_in_and_parses() {
     assert_eq!(blender_engine("BLENDER_EEVEE"), Some("BLENDER_EEVEE"));
     assert_eq!(blender_engine("cycles"), Some("CYCLES"));
     assert_eq!(blender_engine("povray"), None);
-    let py = open_py(50, 320, 180, "BLENDER_WORKBENCH", 0.25, Path::new("/tmp/run"));
+    let info = json!({"size": 0.07, "radius": 0.01, "colors": null, "mp4": "it's.mp4"});
+    let py = open_py(50, 320, 180, "BLENDER_WORKBENCH", 0.25, Path::new("/tmp/run"), &info);
     assert!(!py.contains('@'), "placeholder left in open.py");
     assert!(
         py.contains("FPS = 50\n")
@@ -379,6 +359,7 @@ fn open_py_is_filled_in_and_parses() {
             && py.contains("ENGINE = \"BLENDER_WORKBENCH\"")
     );
     assert!(py.contains("numpy.bool = bool"));
+    assert!(py.contains(r#"INFO = json.loads('{"colors":null,"mp4":"it\'s.mp4","radius":0.01,"size":0.07}')"#), "{py}");
     // Python's own parser, where there is one: the script must at least be valid Python.
     let dir = temp("openpy");
     let f = dir.join("open.py");
@@ -453,6 +434,7 @@ fn mesh_walls_become_one_mesh_each_with_their_vertices_and_triangles() {
         j["meshes"][n["mesh"].as_u64().unwrap() as usize]["primitives"][0].clone()
     };
     let pos = |p: &Value| g.floats(p["attributes"]["POSITION"].as_u64().unwrap() as usize);
+    // The plane's face: the floor cut to the region (a convex polygon, here a quad).
     assert_eq!(pos(&prim(0)).len(), 4 * 3, "plane: a quad");
     for (k, verts, tris) in [(1, &bx, &box_tris), (2, &sq, &vec![[0, 1, 2], [0, 2, 3]])] {
         let p = prim(k);
@@ -460,8 +442,10 @@ fn mesh_walls_become_one_mesh_each_with_their_vertices_and_triangles() {
         let expect: Vec<f32> = verts.iter().flatten().map(|&x| x as f32).collect();
         assert_eq!(pos(&p), expect, "wall {k} vertices");
         let idx = indices(&g, p["indices"].as_u64().unwrap() as usize);
-        assert_eq!(idx, tris.iter().flatten().copied().collect::<Vec<u32>>(), "wall {k} triangles");
-        assert_eq!(j["materials"][p["material"].as_u64().unwrap() as usize]["doubleSided"], true);
+        // The same triangles, each wound to face the particles (their first frame's centre).
+        let want = face_towards(verts, tris, particles_centre(&track).unwrap());
+        assert_eq!(idx, want.iter().flatten().copied().collect::<Vec<u32>>(), "wall {k} triangles");
+        assert_ne!(j["materials"][p["material"].as_u64().unwrap() as usize]["doubleSided"], true);
     }
     // Static walls: no animation channel targets a wall node.
     let wall_nodes: Vec<usize> = (0..j["nodes"].as_array().unwrap().len())
@@ -543,4 +527,311 @@ fn wall_poses_move_the_start_drawing_onto_the_drawing_at_each_time() {
             assert!((moved - glam::DVec3::from(*b)).length() < 1e-12, "t = {t}: {moved} vs {b:?}");
         }
     }
+}
+
+/// Arguments of `grains export blender DIR` with its defaults (as clap fills them in).
+fn default_args(dir: &Path) -> GltfArgs {
+    use clap::Parser;
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        a: GltfArgs,
+    }
+    Cli::parse_from(["export-blender", dir.to_str().unwrap()]).a
+}
+
+/// The key times of the first animation sampler of a GLB file.
+fn key_times(path: &Path) -> Vec<f32> {
+    let g = parse_glb(&std::fs::read(path).unwrap());
+    let s = &g.json["animations"][0]["samplers"][0];
+    g.floats(s["input"].as_u64().unwrap() as usize)
+}
+
+#[test]
+fn default_speed_puts_one_output_frame_on_each_blender_frame() {
+    // Expectation: `--speed auto` (the default) keys output frame k at glTF time k / fps, so
+    // Blender (frame = time × fps) gets frames 0, 1, …, n − 1: the tutorial's 300 output frames
+    // are 300 Blender frames at 50 fps, not a 0.3 s clip of 16 frames (today's --speed 1).
+    // The synthetic run has 5 frames 1 ms apart.
+    let d = crate::frames::testdata::temp_dir("gltf-speed");
+    crate::frames::testdata::write_run(&d, 5, true);
+    let args = default_args(&d);
+    assert_eq!(args.speed, "auto");
+    assert_eq!(args.fps, 50);
+    run(&args).unwrap();
+    let t = key_times(&d.join("blender/scene.glb"));
+    assert_eq!(t.len(), 5);
+    for (k, t) in t.iter().enumerate() {
+        assert!((*t as f64 * 50.0 - k as f64).abs() < 1e-4, "key {k} at Blender frame {}", t * 50.0);
+    }
+    // The tutorial's own numbers: 301 frames over 0.3 s at 50 fps: speed 0.05, frame 300 last.
+    let times: Vec<f64> = (0..301).map(|k| k as f64 * 0.001).collect();
+    assert!((auto_speed(&times, 50) - 0.05).abs() < 1e-15);
+    assert_eq!(auto_speed(&[0.5], 50), 1.0);
+    // A number still works as before; junk is an error.
+    let mut a = args.clone();
+    a.speed = "0.5".into();
+    run(&a).unwrap();
+    let t = key_times(&d.join("blender/scene.glb"));
+    assert!((t[4] as f64 - 0.004 / 0.5).abs() < 1e-9);
+    assert!(parse_speed("fast").is_err() && parse_speed("-1").is_err() && parse_speed("AUTO").unwrap().is_none());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// sRGB bytes as linear light (IEC 61966-2-1), written out here, not taken from the renderer.
+fn srgb8_linear(c: [u8; 3]) -> [f64; 3] {
+    c.map(|v| {
+        let x = v as f64 / 255.0;
+        if x <= 0.04045 {
+            x / 12.92
+        } else {
+            ((x + 0.055) / 1.055).powf(2.4)
+        }
+    })
+}
+
+#[test]
+fn colour_keys_are_the_colour_map_of_each_frames_value_over_the_whole_run() {
+    // Expectation: with --color-by speed the keyed colour of the particle at frame k is
+    // Moreland's Cool-to-Warm at (v_k − v_min) / (v_max − v_min), with v_min, v_max over the
+    // whole run. The synthetic run's speeds are 0.2, 0.5, 0.6, 0.5, 0.2 m/s: places 0, 0.75, 1,
+    // 0.75, 0, i.e. Moreland's control points (59, 76, 192), (244, 154, 123), (180, 4, 38) in
+    // sRGB. Kept frames (--every 2: frames 0, 2, 4) do not change the range.
+    let d = crate::frames::testdata::temp_dir("gltf-colours");
+    crate::frames::testdata::write_run(&d, 5, true);
+    let mut args = default_args(&d);
+    args.color_by = Some(ColorField::Speed);
+    args.every = 2;
+    run(&args).unwrap();
+    let out = d.join("blender");
+    let meta: Value = serde_json::from_slice(&std::fs::read(out.join(COLORS_JSON)).unwrap()).unwrap();
+    assert_eq!(meta["field"], "speed");
+    assert_eq!(meta["nodes"], json!(["particle_0"]));
+    let r = meta["range"].as_array().unwrap();
+    assert!((r[0].as_f64().unwrap() - 0.2).abs() < 1e-12 && (r[1].as_f64().unwrap() - 0.6).abs() < 1e-12);
+    let raw = std::fs::read(out.join(COLORS_BIN)).unwrap();
+    let f: Vec<f32> = raw.chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+    assert_eq!(f.len(), 3 + 3 * 3, "3 values, 3 colours");
+    let want_v = [0.2, 0.6, 0.2];
+    let want_c = [[59, 76, 192], [180, 4, 38], [59, 76, 192]];
+    for k in 0..3 {
+        assert!((f[k] as f64 - want_v[k]).abs() < 1e-6, "value {k}: {}", f[k]);
+        let w = srgb8_linear(want_c[k]);
+        for c in 0..3 {
+            assert!((f[3 + 3 * k + c] as f64 - w[c]).abs() < 2e-3, "frame {k} colour {:?} want {w:?}", &f[3 + 3 * k..]);
+        }
+    }
+    // Key times: the GLB's, one Blender frame apart.
+    let times: Vec<f64> = meta["times"].as_array().unwrap().iter().map(|t| t.as_f64().unwrap()).collect();
+    assert_eq!(times.len(), 3);
+    assert!((times[1] * 50.0 - 1.0).abs() < 1e-9);
+    // Every frame: 0.75 at k = 1 gives (244, 154, 123).
+    args.every = 1;
+    run(&args).unwrap();
+    let raw = std::fs::read(out.join(COLORS_BIN)).unwrap();
+    let f: Vec<f32> = raw.chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+    let w = srgb8_linear([244, 154, 123]);
+    for c in 0..3 {
+        assert!((f[5 + 3 + c] as f64 - w[c]).abs() < 2e-3, "{:?} want {w:?}", &f[8..11]);
+    }
+    // The particle material is plain white (open.py feeds the object colour in) and there is no
+    // texture; the colour bar is an RGBA PNG of the render size.
+    let g = parse_glb(&std::fs::read(out.join("scene.glb")).unwrap());
+    assert!(g.json.get("images").is_none());
+    assert_eq!(g.json["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"], json!([1.0, 1.0, 1.0, 1.0]));
+    let bar = image::open(out.join(COLORBAR_PNG)).unwrap().to_rgba8();
+    assert_eq!(bar.dimensions(), (args.width, args.height));
+    // One tutorial-sized particle: the default keeps the texture and writes no colour keys.
+    run(&default_args(&d)).unwrap();
+    assert!(!out.join(COLORS_JSON).exists());
+    let g = parse_glb(&std::fs::read(out.join("scene.glb")).unwrap());
+    assert_eq!(g.json["images"][0]["name"], "checker");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn colour_bar_png_shows_the_colour_map_bottom_to_top_and_is_clear_elsewhere() {
+    // Expectation: the strip's bottom row is the map's low end (59, 76, 192), its top row the
+    // high end (180, 4, 38), both opaque; the image's corners are fully transparent.
+    let (w, h) = (320u32, 180u32);
+    let png = colour_bar_png(w, h, [0.0, 2.0], "speed (m/s)").unwrap();
+    let img = image::load_from_memory(&png).unwrap().to_rgba8();
+    assert_eq!(img.get_pixel(0, 0).0[3], 0);
+    assert_eq!(img.get_pixel(w - 1, h - 1).0[3], 0);
+    // Find the strip: opaque pixels whose colour is on the map; take the column with most.
+    let close = |p: [u8; 4], c: [u8; 3]| p[3] == 255 && (0..3).all(|k| (p[k] as i32 - c[k] as i32).abs() <= 2);
+    let (mut lo_hit, mut hi_hit) = (0, 0);
+    for y in 0..h {
+        for x in w / 2..w {
+            let p = img.get_pixel(x, y).0;
+            lo_hit += close(p, [59, 76, 192]) as usize * (y > h / 2) as usize;
+            hi_hit += close(p, [180, 4, 38]) as usize * (y < h / 2) as usize;
+        }
+    }
+    assert!(lo_hit >= 3 && hi_hit >= 3, "low end {lo_hit} px in the lower half, high end {hi_hit} px in the upper");
+}
+
+#[test]
+fn texture_file_is_copied_beside_the_scene_and_used_by_the_material() {
+    // Expectation: --texture FILE.png copies the file byte for byte into DIR/blender/ and the GLB's
+    // image refers to that copy by its name (a relative URI, glTF 2.0 spec 3.8.4), textured
+    // material on the sphere.
+    let d = crate::frames::testdata::temp_dir("gltf-texture");
+    crate::frames::testdata::write_run(&d, 3, true);
+    let tex = d.join("ptcl_pattern.png");
+    let png = checker_png().unwrap();
+    std::fs::write(&tex, &png).unwrap();
+    let mut args = default_args(&d);
+    args.texture = Some(tex);
+    run(&args).unwrap();
+    let out = d.join("blender");
+    assert_eq!(std::fs::read(out.join("texture.png")).unwrap(), png);
+    let g = parse_glb(&std::fs::read(out.join("scene.glb")).unwrap());
+    assert_eq!(g.json["images"], json!([{"uri": "texture.png", "mimeType": "image/png", "name": "texture"}]));
+    assert_eq!(g.json["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["index"], 0);
+    // --texture with --color-by is refused; a missing file too.
+    args.color_by = Some(ColorField::Speed);
+    assert!(run(&args).is_err());
+    args.color_by = None;
+    args.texture = Some(d.join("nope.png"));
+    assert!(run(&args).is_err());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The box of the real-tool checks: x, z ∈ [−0.001, 0.121], y ∈ [0, 0.2] (a lid), as planes.
+fn box_planes() -> Vec<WallShape> {
+    let p = |point: [f64; 3], normal: [f64; 3]| WallShape::Plane { point, normal };
+    vec![
+        p([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        p([0.0, 0.2, 0.0], [0.0, -1.0, 0.0]),
+        p([-0.001, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        p([0.121, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        p([0.0, 0.0, -0.001], [0.0, 0.0, 1.0]),
+        p([0.0, 0.0, 0.121], [0.0, 0.0, -1.0]),
+    ]
+}
+
+#[test]
+fn many_particle_view_is_three_quarter_and_the_front_walls_turn_their_backs_to_it() {
+    // Expectation: the three-quarter camera stands along three_quarter_direction(up) from the
+    // region's centre and sees all 8 corners of the region inside the frame, the tightest within
+    // its 10 % margin; every wall face's front looks at the particles, so the walls between the
+    // camera and the particles (lid, x = 0.121 and z = 0.121 for y up) show the camera their back
+    // (culled: single-sided material) and the floor and the two far sides their front.
+    let frames: Vec<Frame> = synthetic_frames(12, 3)
+        .into_iter()
+        .map(|mut f| {
+            for (i, p) in f.position.iter_mut().enumerate() {
+                *p = [0.01 + 0.009 * i as f64, 0.01, 0.01 + 0.008 * i as f64];
+            }
+            f.radius = vec![0.005; 12];
+            f
+        })
+        .collect();
+    let track = track_of(&frames);
+    let (lo, hi) = ([0.0, 0.0, 0.0], [0.12, 0.1, 0.12]);
+    let opts =
+        SceneOptions { walls: box_planes(), three_quarter: true, region: Some((lo, hi)), ..SceneOptions::default() };
+    let dir = temp("three-quarter");
+    let path = dir.join("scene.glb");
+    let s = write_scene(&track, &opts, &path).unwrap();
+    let cam = &s.camera;
+    let centre = [0.06, 0.05, 0.06];
+    let d = crate::field::three_quarter_direction([0.0, 1.0, 0.0]);
+    let to_cam = norm3([0, 1, 2].map(|a| cam.position[a] - centre[a]));
+    for a in 0..3 {
+        assert!((to_cam[a] - d[a]).abs() < 1e-12, "{to_cam:?} vs {d:?}");
+    }
+    let fwd = rotate(cam.rotation, [0.0, 0.0, -1.0]);
+    let right = rotate(cam.rotation, [1.0, 0.0, 0.0]);
+    let up = rotate(cam.rotation, [0.0, 1.0, 0.0]);
+    assert!(dot(fwd, to_cam) < -1.0 + 1e-12 && up[1] > 0.0);
+    let ty = (cam.yfov / 2.0).tan();
+    let tx = ty * 16.0 / 9.0;
+    let mut tightest: f64 = 0.0;
+    for c in 0..8 {
+        let p = [0, 1, 2].map(|a| if c >> a & 1 == 0 { lo[a] } else { hi[a] });
+        let r = [0, 1, 2].map(|a| p[a] - cam.position[a]);
+        let z = dot(r, fwd);
+        let (x, y) = (dot(r, right) / z / tx, dot(r, up) / z / ty);
+        assert!(x.abs() <= 1.0 / 1.1 + 1e-9 && y.abs() <= 1.0 / 1.1 + 1e-9, "corner {p:?} at {x}, {y}");
+        tightest = tightest.max(x.abs()).max(y.abs());
+    }
+    assert!((tightest - 1.0 / 1.1).abs() < 1e-9, "framing not tight: {tightest}");
+    // Walls: read back each wall's triangles and look at them from the camera.
+    let g = parse_glb(&std::fs::read(&path).unwrap());
+    let j = &g.json;
+    let mut facing = Vec::new();
+    for k in 0..6 {
+        let node = j["nodes"].as_array().unwrap().iter().find(|n| n["name"] == format!("wall_{k}")).unwrap();
+        let prim = &j["meshes"][node["mesh"].as_u64().unwrap() as usize]["primitives"][0];
+        assert_ne!(j["materials"][prim["material"].as_u64().unwrap() as usize]["doubleSided"], true);
+        let p = g.floats(prim["attributes"]["POSITION"].as_u64().unwrap() as usize);
+        let v = |i: u32| [0, 1, 2].map(|a| p[3 * i as usize + a] as f64);
+        let idx = indices(&g, prim["indices"].as_u64().unwrap() as usize);
+        let mut seen = None;
+        for t in idx.chunks(3) {
+            let (a, b, c) = (v(t[0]), v(t[1]), v(t[2]));
+            let n = cross([0, 1, 2].map(|i| b[i] - a[i]), [0, 1, 2].map(|i| c[i] - a[i]));
+            let to_centre = [0, 1, 2].map(|i| centre[i] - a[i]);
+            assert!(dot(n, to_centre) > 0.0, "wall {k}: a triangle turns its back on the particles");
+            let front = dot(n, [0, 1, 2].map(|i| cam.position[i] - a[i])) > 0.0;
+            assert!(seen.is_none() || seen == Some(front));
+            seen = Some(front);
+        }
+        facing.push(seen.unwrap());
+    }
+    // floor, x0, x1, z0, z1: the camera is at +x, +z of the box and above the floor; the lid
+    // faces it when the camera is below y = 0.2 m.
+    assert_eq!([facing[0], facing[2], facing[3], facing[4], facing[5]], [true, true, false, true, false]);
+    assert_eq!(facing[1], cam.position[1] < 0.2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_sun_shines_down_and_away_from_the_camera_whatever_is_up() {
+    // Expectation: for the tutorial's side view (forward −z, up +y) the sun shines along
+    // (0.35, −1, −0.6)/|…|, the direction the tutorial's pictures were lit from; for a z-up scene
+    // seen from −y it shines along (0.35, 0.6, −1)/|…|: down, away from the camera, to its right.
+    let n = (0.35f64 * 0.35 + 1.0 + 0.36).sqrt();
+    let s = sun_direction([0.0, 0.0, -1.0], [0.0, 1.0, 0.0]);
+    for (a, b) in s.iter().zip([0.35 / n, -1.0 / n, -0.6 / n]) {
+        assert!((a - b).abs() < 1e-12, "{s:?}");
+    }
+    let s = sun_direction([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+    for (a, b) in s.iter().zip([0.35 / n, 0.6 / n, -1.0 / n]) {
+        assert!((a - b).abs() < 1e-12, "{s:?}");
+    }
+    // Looking straight down still gives a unit vector pointing down.
+    let s = sun_direction([0.0, -1.0, 0.0], [0.0, 1.0, 0.0]);
+    assert!((dot(s, s) - 1.0).abs() < 1e-12 && s[1] < -0.7);
+}
+
+#[test]
+fn a_removed_wall_shrinks_to_nothing_at_its_removal_time() {
+    // Expectation: a wall removed at t = 0.015 s (frames every 0.01 s, speed 1) gets a STEP scale
+    // channel: (1, 1, 1) from the first key, (0, 0, 0) from t = 0.015 s.
+    let track = track_of(&synthetic_frames(1, 4));
+    let sq = vec![[0.0, 0.5, 0.0], [1.0, 0.5, 0.0], [1.0, 0.5, 1.0], [0.0, 0.5, 1.0]];
+    let opts = SceneOptions {
+        walls: vec![WallShape::Mesh { vertices: sq, triangles: vec![[0, 1, 2], [0, 2, 3]] }],
+        wall_removed: vec![Some(0.015)],
+        ..SceneOptions::default()
+    };
+    let dir = temp("removed-wall");
+    let path = dir.join("scene.glb");
+    write_scene(&track, &opts, &path).unwrap();
+    let g = parse_glb(&std::fs::read(&path).unwrap());
+    let j = &g.json;
+    let wall = j["nodes"].as_array().unwrap().iter().position(|n| n["name"] == "wall_0").unwrap();
+    let anim = &j["animations"][0];
+    let ch: Vec<&Value> =
+        anim["channels"].as_array().unwrap().iter().filter(|c| c["target"]["node"] == wall as u64).collect();
+    assert_eq!(ch.len(), 1);
+    assert_eq!(ch[0]["target"]["path"], "scale");
+    let s = &anim["samplers"][ch[0]["sampler"].as_u64().unwrap() as usize];
+    assert_eq!(s["interpolation"], "STEP");
+    assert_eq!(g.floats(s["input"].as_u64().unwrap() as usize), vec![0.0, 0.015]);
+    assert_eq!(g.floats(s["output"].as_u64().unwrap() as usize), vec![1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    let _ = std::fs::remove_dir_all(&dir);
 }
