@@ -340,9 +340,10 @@ pub fn wall_removed(scene: &grains_core::Scene) -> Vec<Option<f64>> {
 }
 
 /// The direction the sun shines along (unit vector) for a camera looking along `forward` with
-/// `up` against gravity: down 1, away from the camera 0.6 and to its right 0.35, so shadows fall
-/// behind and beside the particles where the camera sees them. For the tutorial's side view
-/// (forward −z, up +y) that is (0.35, −1, −0.6), normalised.
+/// `up` against gravity: down 1, to the camera's right 0.6 and away from it 0.3, so that the
+/// camera sees the lit side of each particle and its shadow falling to the right and behind,
+/// even in a side view at the particles' height. For the tutorial's side view (forward −z, up +y)
+/// that is (0.6, −1, −0.3), normalised.
 pub fn sun_direction(forward: [f64; 3], up: [f64; 3]) -> [f64; 3] {
     let u = norm3(up);
     let f = norm3(forward);
@@ -354,7 +355,7 @@ pub fn sun_direction(forward: [f64; 3], up: [f64; 3]) -> [f64; 3] {
     }
     let h = norm3(h);
     let right = cross(h, u);
-    norm3([0, 1, 2].map(|a| -u[a] + 0.6 * h[a] + 0.35 * right[a]))
+    norm3([0, 1, 2].map(|a| -u[a] + 0.3 * h[a] + 0.6 * right[a]))
 }
 /// Sun illuminance, lux (Blender's importer divides by 683 lm/W: about 2.9 W/m²).
 pub const SUN_LUX: f64 = 2000.0;

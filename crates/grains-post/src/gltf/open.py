@@ -53,7 +53,8 @@ def options():
     p.add_argument("--res", default="%dx%d" % (WIDTH, HEIGHT), help="render size WxH, pixels")
     p.add_argument("--engine", default=ENGINE, type=str.upper, choices=sorted(ENGINES))
     p.add_argument("--out", default=None, help="folder for the rendered PNG frames")
-    p.add_argument("--samples", type=int, default=16, help="EEVEE and Cycles samples per pixel")
+    p.add_argument("--samples", type=int, default=None,
+                   help="samples per pixel [default: EEVEE and Cycles 16; Workbench FXAA, one sample]")
     p.add_argument("--mp4", nargs="?", const="", default=None, metavar="FILE",
                    help="render to an MP4 (H.264) instead of PNG frames [default: %s here]" % INFO.get("mp4"))
     a = p.parse_args(argv)
@@ -85,7 +86,7 @@ SIZE = float(INFO.get("size") or 0.1)        # largest side of the particles' re
 RADIUS = float(INFO.get("radius") or 0.01 * SIZE)
 
 
-SAMPLES = 16
+SAMPLES = None
 
 
 def lights(scene, engine, suns, walls):
@@ -121,9 +122,9 @@ def lights(scene, engine, suns, walls):
         ee.shadow_cascade_size = "2048"
         ee.use_gtao = True                    # ambient occlusion where particles touch
         ee.gtao_distance = 2.0 * RADIUS
-        ee.taa_render_samples = SAMPLES
+        ee.taa_render_samples = SAMPLES or 16
     elif engine == "CYCLES":
-        scene.cycles.samples = SAMPLES
+        scene.cycles.samples = SAMPLES or 16
         # Debian's Blender is built without OpenImageDenoise: denoising would fail the render.
         scene.cycles.use_denoising = False
     # Walls cast no shadow (a drum or a box lid would darken every particle); they receive them.
@@ -227,6 +228,11 @@ def shading(scene, engine, suns, colored):
     sh.cavity_valley_factor = 1.0
     sh.show_backface_culling = True
     scene.display.shadow_focus = 0.9
+    # Workbench redraws everything, shadows included, for each anti-aliasing sample: FXAA (one
+    # sample) renders 1000 particles with shadows in 10 s at 320x180 where 8 samples take 73 s.
+    levels = ["FXAA", "5", "8", "11", "16", "32"]
+    scene.display.render_aa = "FXAA" if not SAMPLES or SAMPLES < 5 else \
+        max((l for l in levels[1:] if int(l) <= SAMPLES), key=int)
     if suns:
         # The direction towards the sun, in world space (a light shines along its local −z) ...
         d = suns[0].matrix_world.to_3x3().col[2].normalized()
@@ -259,7 +265,7 @@ def colour_bar(scene, here):
 def main():
     a = options()
     global SAMPLES
-    SAMPLES = max(a.samples, 1)
+    SAMPLES = max(a.samples, 1) if a.samples else None
     here = script_dir()
     glb = os.path.join(here, "scene.glb")
     if not os.path.isfile(glb):

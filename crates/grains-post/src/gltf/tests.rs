@@ -791,15 +791,15 @@ fn many_particle_view_is_three_quarter_and_the_front_walls_turn_their_backs_to_i
 #[test]
 fn the_sun_shines_down_and_away_from_the_camera_whatever_is_up() {
     // Expectation: for the tutorial's side view (forward −z, up +y) the sun shines along
-    // (0.35, −1, −0.6)/|…|, the direction the tutorial's pictures were lit from; for a z-up scene
-    // seen from −y it shines along (0.35, 0.6, −1)/|…|: down, away from the camera, to its right.
-    let n = (0.35f64 * 0.35 + 1.0 + 0.36).sqrt();
+    // (0.6, −1, −0.3)/|…|: down, to the camera's right and a little away from it; for a z-up scene
+    // seen from −y (forward +y) along (0.6, 0.3, −1)/|…|.
+    let n = (0.36f64 + 1.0 + 0.09).sqrt();
     let s = sun_direction([0.0, 0.0, -1.0], [0.0, 1.0, 0.0]);
-    for (a, b) in s.iter().zip([0.35 / n, -1.0 / n, -0.6 / n]) {
+    for (a, b) in s.iter().zip([0.6 / n, -1.0 / n, -0.3 / n]) {
         assert!((a - b).abs() < 1e-12, "{s:?}");
     }
     let s = sun_direction([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
-    for (a, b) in s.iter().zip([0.35 / n, 0.6 / n, -1.0 / n]) {
+    for (a, b) in s.iter().zip([0.6 / n, 0.3 / n, -1.0 / n]) {
         assert!((a - b).abs() < 1e-12, "{s:?}");
     }
     // Looking straight down still gives a unit vector pointing down.
