@@ -12,7 +12,7 @@
 #  2. render frames 1-2 (Workbench, the default) and find the ball where the glTF camera's pinhole
 #     projection puts it, and of that size;
 #  3. render frame 1 with EEVEE (4 samples): the floor pixels in the ball's shadow (its core, from the
-#     glb's sun and camera) are darker than the floor beside it by at least 0.15 in luminance (0..1);
+#     glb's sun and camera) are darker than the floor beside it by at least 0.3 in luminance (0..1);
 #  4. --color-by speed: the colour keyed on the ball at frames 0, 100, 200, 299 is the Cool-to-Warm map
 #     (Moreland's five control points, computed here) of |v| from the legacy output/ptcl_NNNN.vtk at
 #     that frame, over the range of all frames, within 0.01;
@@ -181,8 +181,8 @@ print("EEVEE shadow: %d floor px in the shadow's core, mean luminance %s; %d flo
 ok = p["n_core_px"] >= 10 and p["n_beside_px"] >= 10
 if not ok:
     print("FAIL: too few floor pixels to compare")
-elif not p["core_lum"] < p["beside_lum"] - 0.15:
-    print("FAIL: no shadow: the floor under the ball is not darker than beside it by 0.15"); ok = False
+elif not p["core_lum"] < p["beside_lum"] - 0.3:
+    print("FAIL: no shadow: the floor under the ball is not darker than beside it by 0.3"); ok = False
 sys.exit(0 if ok else 1)
 EOF
 

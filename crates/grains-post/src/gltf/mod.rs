@@ -916,7 +916,7 @@ pub fn kept_frames(n_frames: usize, every: usize) -> Vec<usize> {
 const OPEN_PY: &str = include_str!("open.py");
 
 /// The Blender script `open.py` for a scene exported with these settings; `info` is the JSON
-/// object it reads its scene facts from (`size`, `radius`, `colors`, `mp4`: see open.py).
+/// object it reads its scene facts from (`size`, `radius`, `colors`, `mp4`, `shadows`: see open.py).
 pub fn open_py(fps: u32, width: u32, height: u32, engine: &str, speed: f64, run_dir: &Path, info: &Value) -> String {
     OPEN_PY
         .replace("@VERSION@", grains_core::VERSION)
@@ -1177,6 +1177,8 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
         "radius": survey.max_radius,
         "colors": colors,
         "mp4": "scene.mp4",
+        // Workbench's shadows are cheap for the tutorial's ball, 5-20 s a frame for 1000 spheres.
+        "shadows": !many,
     });
     let py = out.join("open.py");
     let run_dir = std::fs::canonicalize(&args.dir).unwrap_or_else(|_| args.dir.clone());

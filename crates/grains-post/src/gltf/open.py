@@ -55,6 +55,9 @@ def options():
     p.add_argument("--out", default=None, help="folder for the rendered PNG frames")
     p.add_argument("--samples", type=int, default=None,
                    help="samples per pixel [default: EEVEE and Cycles 16; Workbench FXAA, one sample]")
+    p.add_argument("--shadows", action=argparse.BooleanOptionalAction, default=INFO.get("shadows", True),
+                   help="Workbench: draw the sun's shadows [default: for at most 10 particles; with many "
+                        "they cost 5-20 s a frame]")
     p.add_argument("--mp4", nargs="?", const="", default=None, metavar="FILE",
                    help="render to an MP4 (H.264) instead of PNG frames [default: %s here]" % INFO.get("mp4"))
     a = p.parse_args(argv)
@@ -213,14 +216,14 @@ def paint(scene, here, particles, walls):
     return meta["field"]
 
 
-def shading(scene, engine, suns, colored):
-    """Workbench: flat colours shaded by the sun's shadows (cast and on each sphere's far side)
-    and cavity; back faces culled. (Its studio light is fixed to the view and leaves a floor seen
-    at a grazing angle dark.)"""
+def shading(scene, engine, suns, colored, shadows):
+    """Workbench: flat colours (the colour map's own), shaded by cavity and, with `shadows`, by the
+    sun's shadows (cast, and on each sphere's far side); back faces culled. (Its studio light is
+    fixed to the view, leaves a floor seen at a grazing angle dark and darkens the colours.)"""
     sh = scene.display.shading
     sh.light = "FLAT"
     sh.color_type = "OBJECT" if colored else "TEXTURE"
-    sh.show_shadows = True
+    sh.show_shadows = bool(shadows)
     sh.shadow_intensity = 0.45
     sh.show_cavity = True
     sh.cavity_type = "WORLD"
@@ -229,7 +232,8 @@ def shading(scene, engine, suns, colored):
     sh.show_backface_culling = True
     scene.display.shadow_focus = 0.9
     # Workbench redraws everything, shadows included, for each anti-aliasing sample: FXAA (one
-    # sample) renders 1000 particles with shadows in 10 s at 320x180 where 8 samples take 73 s.
+    # sample) renders 1000 particles with shadows in 10 s at 320x180 where 8 samples take 73 s
+    # (without shadows: 1.5-3 s).
     levels = ["FXAA", "5", "8", "11", "16", "32"]
     scene.display.render_aa = "FXAA" if not SAMPLES or SAMPLES < 5 else \
         max((l for l in levels[1:] if int(l) <= SAMPLES), key=int)
@@ -331,7 +335,7 @@ def main():
     suns = [ob for ob in new if ob.type == "LIGHT"]
     lights(scene, a.engine, suns, walls)
     colored = paint(scene, here, particles, walls)
-    shading(scene, a.engine, suns, colored)
+    shading(scene, a.engine, suns, colored, a.shadows)
     if colored:
         colour_bar(scene, here)
 
