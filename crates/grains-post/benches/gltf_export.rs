@@ -85,12 +85,15 @@ fn main() {
         let t_write = t.elapsed().as_secs_f64();
         let gargs = GltfArgs {
             dir: dir.clone(),
-            speed: 1.0,
+            speed: "1".into(),
             every: 1,
             fps: 50,
             width: 320,
             height: 180,
             engine: "WORKBENCH".into(),
+            color_by: None,
+            texture: None,
+            mp4: None,
             segments: 32,
             scene_camera: false,
             mesh_per_particle: per_particle,
