@@ -21,7 +21,7 @@
 # Box (examples/box_settle.toml, 0.2 s), drum (examples/drum.toml, turning from t = 0 at 5 rad/s,
 # 0.2 s) and hopper (examples/hopper.toml, plug removed at 0.05 s, 0.1 s), exported with the defaults:
 #  7. every wall drawn (a mesh with faces), culled from behind; box: a Workbench render shows
-#     coloured particles (the front walls do not hide them); drum: its wall at the last frame is
+#     coloured particles (the front walls do not hide them) and the colour bar's two end colours; drum: its wall at the last frame is
 #     turned by 5 rad/s x 0.2 s about the axis; hopper: the orifice plate is there throughout and
 #     the plug shrinks to nothing at 0.05 s. A Workbench frame of each is kept in $T/pictures.
 # Optional: BIG_RUN=DIR (a run folder, e.g. the bench's GRAINS_BENCH_KEEP=DIR/shared) also exports DIR and
@@ -292,6 +292,9 @@ print("box, Workbench frame 20: %.1f %% of the picture (left of the colour bar) 
       % (100 * p.get("blue_fraction", 0), 100 * p.get("red_fraction", 0)))
 if p.get("blue_fraction", 0) + p.get("red_fraction", 0) < 0.02:
     print("FAIL: box: the particles' colours do not show (front walls drawn over them?)"); ok = False
+print("box: colour bar: %s blue px, %s red px" % (p.get("bar_low_px"), p.get("bar_high_px")))
+if min(p.get("bar_low_px", 0), p.get("bar_high_px", 0)) < 20:
+    print("FAIL: box: no colour bar in the render"); ok = False
 # Drum: the wall turns about the drum's axis; the angle between its orientations at t = 0 and 0.2 s.
 d = load("drum")["frames"]
 q0, q1 = d["0"]["walls"]["wall_0"]["rotation"], d["20"]["walls"]["wall_0"]["rotation"]

@@ -7,7 +7,8 @@
 #                              ball's inner 80 % (the shadow's core, not hidden by the ball) against
 #                              the floor pixels 2.5 to 5 radii from the shadow's centre, out of it;
 #   colours                    the fraction of pixels, left of the colour bar, with the saturated
-#                              blue or red of the Cool-to-Warm map's ends (coloured particles seen);
+#                              blue or red of the Cool-to-Warm map's ends (coloured particles seen),
+#                              and the same two kinds of pixels in the right quarter (the colour bar);
 #   green                      pixels whose green exceeds red and blue by 0.15 (a green texture).
 import csv
 import json
@@ -105,6 +106,11 @@ elif check == "colours":
     blue = (bb - r > 0.25) & (bb - gg > 0.2)
     red = (r - gg > 0.3) & (r - bb > 0.2)
     out.update({"blue_fraction": float(blue.mean()), "red_fraction": float(red.mean())})
+    # The colour bar (right quarter): pixels of the map's blue and red ends.
+    bar = pix[:, int(0.72 * W):]
+    r, gg, bb = bar[:, :, 0], bar[:, :, 1], bar[:, :, 2]
+    out.update({"bar_low_px": int(((bb - r > 0.25) & (bb - gg > 0.2)).sum()),
+                "bar_high_px": int(((r - gg > 0.3) & (r - bb > 0.2)).sum())})
 elif check == "green":
     r, gg, bb = pix[:, :, 0], pix[:, :, 1], pix[:, :, 2]
     out["green_px"] = int(((gg - r > 0.15) & (gg - bb > 0.15)).sum())
