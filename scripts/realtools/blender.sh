@@ -15,7 +15,7 @@
 #     glb's sun and camera) are darker than the floor beside it by at least 0.3 in luminance (0..1);
 #  4. --color-by speed: the colour keyed on the ball at frames 0, 100, 200, 299 is the Cool-to-Warm map
 #     (Moreland's five control points, computed here) of |v| from the legacy output/ptcl_NNNN.vtk at
-#     that frame, over the range of all frames, within 0.01;
+#     that frame, over 0 .. the largest |v| of all frames, within 0.01;
 #  5. --texture a green PNG: the file is beside scene.glb and the rendered ball is green;
 #  6. --every 10 --mp4: ffprobe finds an H.264 MP4 of 31 frames at 50 fps.
 # Box (examples/box_settle.toml, 0.2 s), drum (examples/drum.toml, turning from t = 0 at 5 rad/s,
@@ -200,9 +200,7 @@ def speed(path):
 series = json.load(open(os.path.join(run, "output", "ptcl.vtk.series")))["files"]
 speeds = [speed(os.path.join(run, "output", f["name"])) for f in series]
 times = [f["time"] for f in series]
-lo, hi = min(speeds), max(speeds)
-if lo <= 1e-9 * hi:
-    lo = 0.0
+lo, hi = 0.0, max(speeds)                # a magnitude's map starts at 0 (RunSurvey::color_range)
 pts = [(0.0, (59, 76, 192)), (0.25, (141, 176, 254)), (0.5, (221, 221, 221)), (0.75, (244, 154, 123)), (1.0, (180, 4, 38))]
 lin = lambda c: c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
 def cool_warm(s):

@@ -1144,11 +1144,7 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
     let s = write_scene(&track, &opts, &glb_path)?;
     let colors = match field {
         Some(f) => {
-            let mut range = survey.color_range(f);
-            // Float noise at the low end of a magnitude (a resting bead's 2e-15 m/s) reads as 0.
-            if range[0] > 0.0 && range[0] <= 1e-9 * range[1] {
-                range[0] = 0.0;
-            }
+            let range = survey.color_range(f);
             let key_times: Vec<f64> = track.times.iter().map(|t| t / speed).collect();
             write_colors(&track, range, &key_times, &out)?;
             let bar = out.join(COLORBAR_PNG);

@@ -590,13 +590,30 @@ fn srgb8_linear(c: [u8; 3]) -> [f64; 3] {
     })
 }
 
+/// Moreland's Cool-to-Warm map at `s` in [0, 1]: his five sRGB control points, interpolated
+/// linearly in linear light (written out here, not taken from the renderer).
+fn moreland(s: f64) -> [f64; 3] {
+    const P: [(f64, [u8; 3]); 5] = [
+        (0.0, [59, 76, 192]),
+        (0.25, [141, 176, 254]),
+        (0.5, [221, 221, 221]),
+        (0.75, [244, 154, 123]),
+        (1.0, [180, 4, 38]),
+    ];
+    let s = s.clamp(0.0, 1.0);
+    let k = (0..4).find(|&k| s <= P[k + 1].0).unwrap_or(3);
+    let t = (s - P[k].0) / (P[k + 1].0 - P[k].0);
+    let (a, b) = (srgb8_linear(P[k].1), srgb8_linear(P[k + 1].1));
+    [0, 1, 2].map(|c| a[c] + t * (b[c] - a[c]))
+}
+
 #[test]
 fn colour_keys_are_the_colour_map_of_each_frames_value_over_the_whole_run() {
     // Expectation: with --color-by speed the keyed colour of the particle at frame k is
-    // Moreland's Cool-to-Warm at (v_k − v_min) / (v_max − v_min), with v_min, v_max over the
-    // whole run. The synthetic run's speeds are 0.2, 0.5, 0.6, 0.5, 0.2 m/s: places 0, 0.75, 1,
-    // 0.75, 0, i.e. Moreland's control points (59, 76, 192), (244, 154, 123), (180, 4, 38) in
-    // sRGB. Kept frames (--every 2: frames 0, 2, 4) do not change the range.
+    // Moreland's Cool-to-Warm at v_k / v_max, with v_max over the whole run (speed is a
+    // magnitude: its map starts at 0). The synthetic run's speeds are 0.2, 0.5, 0.6, 0.5,
+    // 0.2 m/s: places 1/3, 5/6, 1, 5/6, 1/3. Kept frames (--every 2: frames 0, 2, 4) do not
+    // change the range.
     let d = crate::frames::testdata::temp_dir("gltf-colours");
     crate::frames::testdata::write_run(&d, 5, true);
     let mut args = default_args(&d);
@@ -608,29 +625,33 @@ fn colour_keys_are_the_colour_map_of_each_frames_value_over_the_whole_run() {
     assert_eq!(meta["field"], "speed");
     assert_eq!(meta["nodes"], json!(["particle_0"]));
     let r = meta["range"].as_array().unwrap();
-    assert!((r[0].as_f64().unwrap() - 0.2).abs() < 1e-12 && (r[1].as_f64().unwrap() - 0.6).abs() < 1e-12);
-    let raw = std::fs::read(out.join(COLORS_BIN)).unwrap();
-    let f: Vec<f32> = raw.chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+    assert!(r[0].as_f64().unwrap() == 0.0 && (r[1].as_f64().unwrap() - 0.6).abs() < 1e-12, "range {r:?}");
+    let read = || -> Vec<f32> {
+        let raw = std::fs::read(out.join(COLORS_BIN)).unwrap();
+        raw.chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect()
+    };
+    let f = read();
     assert_eq!(f.len(), 3 + 3 * 3, "3 values, 3 colours");
     let want_v = [0.2, 0.6, 0.2];
-    let want_c = [[59, 76, 192], [180, 4, 38], [59, 76, 192]];
     for k in 0..3 {
         assert!((f[k] as f64 - want_v[k]).abs() < 1e-6, "value {k}: {}", f[k]);
-        let w = srgb8_linear(want_c[k]);
+        let w = moreland(want_v[k] / 0.6);
         for c in 0..3 {
             assert!((f[3 + 3 * k + c] as f64 - w[c]).abs() < 2e-3, "frame {k} colour {:?} want {w:?}", &f[3 + 3 * k..]);
         }
     }
+    // The ends of the map are Moreland's end points: 0.6 m/s is (180, 4, 38).
+    let w = srgb8_linear([180, 4, 38]);
+    assert!((0..3).all(|c| (f[6 + c] as f64 - w[c]).abs() < 2e-3), "{:?} want {w:?}", &f[6..9]);
     // Key times: the GLB's, one Blender frame apart.
     let times: Vec<f64> = meta["times"].as_array().unwrap().iter().map(|t| t.as_f64().unwrap()).collect();
     assert_eq!(times.len(), 3);
     assert!((times[1] * 50.0 - 1.0).abs() < 1e-9);
-    // Every frame: 0.75 at k = 1 gives (244, 154, 123).
+    // Every frame: 0.5 m/s at k = 1 sits at 5/6.
     args.every = 1;
     run(&args).unwrap();
-    let raw = std::fs::read(out.join(COLORS_BIN)).unwrap();
-    let f: Vec<f32> = raw.chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
-    let w = srgb8_linear([244, 154, 123]);
+    let f = read();
+    let w = moreland(0.5 / 0.6);
     for c in 0..3 {
         assert!((f[5 + 3 + c] as f64 - w[c]).abs() < 2e-3, "{:?} want {w:?}", &f[8..11]);
     }
