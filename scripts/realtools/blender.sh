@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Real-tool check of `grains export blender` with Blender (tested with Debian 12's Blender 3.4.1, CPU
-# only) and ffprobe. About 3-4 minutes.
+# only) and ffprobe. About 1.5-3 minutes.
 #
 #   scripts/realtools/blender.sh [GRAINS_BIN]        (default target/release/grains)
 #
