@@ -27,7 +27,7 @@ mod glb;
 use crate::field::{many_particles, three_quarter_direction, ColorField};
 use crate::render::colormap::{cool_warm, normalise};
 use crate::{PostError, RunDir};
-use grains_core::faces::drawn_walls;
+use grains_core::faces::{drawn_walls, grow, REGION_GROWTH};
 use grains_core::output::atomic::{write_atomic, AtomicFile};
 use grains_core::scene::Camera;
 use grains_core::{Frame, WallShape};
@@ -778,10 +778,12 @@ pub fn write_scene(track: &Track, opts: &SceneOptions, path: &Path) -> Result<Sc
     }
 
     // Walls: each plane as the container's finite face (cut by the other planes and the region the
-    // particles occupy over the run), each finite wall as its triangles, all facing the particles.
+    // particles occupy over the run, grown as in the renderer and the ParaView files), each finite
+    // wall as its triangles, all facing the particles.
     let (lo, hi) = opts.region.unwrap_or(if n > 0 { (track.lo, track.hi) } else { ([-1.0; 3], [1.0; 3]) });
     let target = particles_centre(track).unwrap_or([0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a])));
-    let drawn = drawn_walls(&opts.walls, lo, hi);
+    let (glo, ghi) = grow(lo, hi, REGION_GROWTH);
+    let drawn = drawn_walls(&opts.walls, glo, ghi);
     let mut n_walls = 0;
     for (k, (wall, face)) in opts.walls.iter().zip(&drawn).enumerate() {
         let WallShape::Mesh { vertices, triangles } = face else { continue };
