@@ -64,7 +64,7 @@ struct RunArgs {
 }
 
 /// Build a post-processing command's options as if typed on the command line.
-fn post_args<T: Args + FromArgMatches>(argv: &[&str]) -> Result<T, String> {
+fn post_args<T: Args + FromArgMatches>(argv: &[&std::ffi::OsStr]) -> Result<T, String> {
     let cmd = T::augment_args(clap::Command::new("grains"));
     let m = cmd.try_get_matches_from(argv).map_err(|e| e.to_string())?;
     T::from_arg_matches(&m).map_err(|e| e.to_string())
@@ -152,13 +152,12 @@ fn run(a: &RunArgs) -> ExitCode {
         }
     }
     if a.render {
-        let d = dir.to_string_lossy().into_owned();
+        // The folder goes through as an OsStr: a name that is not UTF-8 must reach plot and render
+        // as it is (issue 9, B15).
+        let argv = [std::ffi::OsStr::new("grains"), dir.as_os_str()];
         let steps: [(&str, Result<(), String>); 2] = [
-            ("plot", post_args(&["grains", &d]).and_then(|p| grains_post::plot::run(&p).map_err(|e| e.to_string()))),
-            (
-                "render",
-                post_args(&["grains", &d]).and_then(|p| grains_post::render::run(&p).map_err(|e| e.to_string())),
-            ),
+            ("plot", post_args(&argv).and_then(|p| grains_post::plot::run(&p).map_err(|e| e.to_string()))),
+            ("render", post_args(&argv).and_then(|p| grains_post::render::run(&p).map_err(|e| e.to_string()))),
         ];
         for (what, r) in steps {
             if let Err(e) = r {

@@ -379,3 +379,32 @@ material = "glass"
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(std::fs::read_to_string(d.join("h/run.log")).unwrap().contains("status: completed"));
 }
+
+/// Issue 9, B15: `--render` into a folder whose name is not UTF-8 failed at the plot step, because
+/// the name was converted lossily. The plots and the frames must land in that very folder.
+#[cfg(unix)]
+#[test]
+fn run_with_render_keeps_a_non_utf8_folder_name() {
+    use std::os::unix::ffi::OsStrExt;
+    let d = temp("non-utf8");
+    std::fs::write(
+        d.join("s.toml"),
+        GOOD.replace("steps = 10", "steps = 200")
+            .replace("[[particle]]", "[output]\noutput_frequency = 100\n\n[[particle]]"),
+    )
+    .unwrap();
+    let out = std::ffi::OsStr::from_bytes(b"run-\xff");
+    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
+        .arg("run")
+        .arg("s.toml")
+        .arg("--out")
+        .arg(out)
+        .arg("--render")
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = d.join(out);
+    assert!(run.join("plots/energy.png").is_file(), "no plots in the non-UTF-8 folder");
+    assert!(run.join("render/frame_0002.png").is_file(), "no frames in the non-UTF-8 folder");
+}
