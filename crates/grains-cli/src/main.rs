@@ -73,11 +73,11 @@ fn post_args<T: Args + FromArgMatches>(argv: &[&std::ffi::OsStr]) -> Result<T, S
 fn run(a: &RunArgs) -> ExitCode {
     if let Some(t) = a.threads {
         if t == 0 {
-            eprintln!("error: --threads must be ≥ 1");
+            grains_core::warn!("error: --threads must be ≥ 1");
             return ExitCode::from(2);
         }
         if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(t).build_global() {
-            eprintln!("error: cannot start {t} threads: {e}");
+            grains_core::warn!("error: cannot start {t} threads: {e}");
             return ExitCode::from(2);
         }
     }
@@ -85,7 +85,7 @@ fn run(a: &RunArgs) -> ExitCode {
         Some(p) => match Scene::load(p) {
             Ok(s) => s,
             Err(e) => {
-                eprintln!("error: {e}");
+                grains_core::warn!("error: {e}");
                 return ExitCode::from(2);
             }
         },
@@ -110,9 +110,9 @@ fn run(a: &RunArgs) -> ExitCode {
     };
     let mut warn = |w: &str| {
         if let Some(b) = &bar {
-            b.suspend(|| eprintln!("{w}"));
+            b.suspend(|| grains_core::warn!("{w}"));
         } else {
-            eprintln!("{w}");
+            grains_core::warn!("{w}");
         }
     };
     let every = (scene.steps / 200).max(1);
@@ -131,7 +131,7 @@ fn run(a: &RunArgs) -> ExitCode {
     }
     match result {
         Ok(s) => {
-            println!(
+            grains_core::say!(
                 "grains: {} steps of {} particle{} ({} s simulated) in {:.3} s wall time, {:.0} steps/s; wrote {}",
                 s.steps,
                 s.particles,
@@ -143,7 +143,7 @@ fn run(a: &RunArgs) -> ExitCode {
             );
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            grains_core::warn!("error: {e}");
             return ExitCode::from(match e {
                 RunError::Scene(_) | RunError::Unstable(_) => 2,
                 RunError::Io { .. } => 2,
@@ -161,7 +161,7 @@ fn run(a: &RunArgs) -> ExitCode {
         ];
         for (what, r) in steps {
             if let Err(e) = r {
-                eprintln!("error: {what}: {e}");
+                grains_core::warn!("error: {what}: {e}");
                 return ExitCode::from(1);
             }
         }
@@ -181,7 +181,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Run(a) => return run(a),
         Command::Scene => {
-            print!("{}", grains_core::scene::scene_help());
+            grains_core::say::say_raw(&grains_core::scene::scene_help());
             Ok(())
         }
         Command::Paraview(a) => grains_post::paraview::run(a),
@@ -193,7 +193,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            grains_core::warn!("error: {e}");
             ExitCode::from(1)
         }
     }

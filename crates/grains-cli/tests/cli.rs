@@ -408,3 +408,24 @@ fn run_with_render_keeps_a_non_utf8_folder_name() {
     assert!(run.join("plots/energy.png").is_file(), "no plots in the non-UTF-8 folder");
     assert!(run.join("render/frame_0002.png").is_file(), "no frames in the non-UTF-8 folder");
 }
+
+/// Issue 9, B1: with stdout on a full device, `grains scene`, `run` and `plot` panicked ("failed
+/// printing to stdout", exit 101); with stderr full, a scene error gave 101 instead of 2. The
+/// commands must end with their own exit status.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_stdout_or_stderr_does_not_change_the_exit_status() {
+    use std::process::Stdio;
+    let d = temp("dev-full");
+    std::fs::write(d.join("good.toml"), GOOD).unwrap();
+    std::fs::write(d.join("bad.toml"), GOOD.replace("radius = 0.01", "radius = -1")).unwrap();
+    let full = || Stdio::from(std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap());
+    let bin = env!("CARGO_BIN_EXE_grains");
+    for (args, code) in [(vec!["scene"], 0), (vec!["run", "good.toml", "--out", "o"], 0), (vec!["plot", "o"], 0)] {
+        let o = Command::new(bin).args(&args).current_dir(&d).stdout(full()).output().unwrap();
+        assert_eq!(o.status.code(), Some(code), "{args:?} with stdout full: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"), "{args:?} panicked");
+    }
+    let o = Command::new(bin).args(["run", "bad.toml", "--out", "b"]).current_dir(&d).stderr(full()).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "a scene error with stderr full");
+}

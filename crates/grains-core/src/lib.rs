@@ -16,6 +16,7 @@ pub mod math;
 pub mod neighbour;
 pub mod output;
 pub mod run;
+pub mod say;
 pub mod scene;
 pub mod sim;
 pub mod wall;

@@ -407,7 +407,7 @@ pub fn run(args: &ParaviewArgs) -> Result<(), PostError> {
     let out = args.dir.join("view.py");
     write_atomic(&out, text.as_bytes()).map_err(|e| PostError::io(format!("writing {}", out.display()), e))?;
     let [_, top] = field_range(&survey, args.color_by);
-    println!(
+    grains_core::say!(
         "wrote {}: {} frames ({} to {} s) of {}, {} particles, coloured by {} up to {}{}{}, {} view",
         out.display(),
         survey.n_frames,
@@ -430,9 +430,12 @@ pub fn run(args: &ParaviewArgs) -> Result<(), PostError> {
         },
         plan.kind,
     );
-    println!("  interactive: paraview --script {}", out.display());
-    println!("  one picture: xvfb-run -a pvbatch {} --png frame.png [--time T]", out.display());
-    println!("  animation:   xvfb-run -a pvbatch {} --animation movie.avi (or .ogv, or frames.png)", out.display());
+    grains_core::say!("  interactive: paraview --script {}", out.display());
+    grains_core::say!("  one picture: xvfb-run -a pvbatch {} --png frame.png [--time T]", out.display());
+    grains_core::say!(
+        "  animation:   xvfb-run -a pvbatch {} --animation movie.avi (or .ogv, or frames.png)",
+        out.display()
+    );
     Ok(())
 }
 

@@ -741,7 +741,7 @@ pub fn run(args: &PlotArgs) -> Result<(), PostError> {
     let style = Style { width: args.width, height: args.height, log_energy, phases };
     let plots = plots_for(&rows, args.velocity);
     for path in write_plots(&rows, &args.dir.join("plots"), &plots, &style)? {
-        println!("wrote {}", path.display());
+        grains_core::say!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -83,7 +83,7 @@ pub fn run(args: &ReposeArgs) -> Result<(), PostError> {
     let f = run.read_frame(last)?;
     let r = angle_of_repose(&f.position, &f.radius, args.base)
         .map_err(|what| PostError::Format { path: run.frames[last].path.clone(), what })?;
-    println!(
+    grains_core::say!(
         "angle of repose {:.1}° at t = {} s ({} particles; heap {:.2} mm high, {} bins of {:.2} mm fitted)",
         r.angle_deg,
         f.time,

@@ -1096,9 +1096,10 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
         track.push(&run.read_frame(k)?)?;
     }
     if track.missing > 0 || track.extra > 0 {
-        eprintln!(
+        grains_core::warn!(
             "warning: {} particle-frames missing (held at the last pose), {} particles not in the first frame left out",
-            track.missing, track.extra
+            track.missing,
+            track.extra
         );
     }
     let speed = speed_arg.unwrap_or_else(|| auto_speed(&track.times, args.fps));
@@ -1152,7 +1153,7 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
             let bar = out.join(COLORBAR_PNG);
             write_atomic(&bar, &colour_bar_png(args.width, args.height, range, f.title())?)
                 .map_err(|e| PostError::io(format!("writing {}", bar.display()), e))?;
-            println!(
+            grains_core::say!(
                 "colour by {} over the whole run: {} .. {} ({} frames), keys in {}",
                 f.name(),
                 range[0],
@@ -1182,7 +1183,7 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
     let run_dir = std::fs::canonicalize(&args.dir).unwrap_or_else(|_| args.dir.clone());
     write_atomic(&py, open_py(args.fps, args.width, args.height, engine, speed, &run_dir, &info).as_bytes())
         .map_err(|e| PostError::io(format!("writing {}", py.display()), e))?;
-    println!(
+    grains_core::say!(
         "wrote {} ({:.2} MB, {} particles, {} keys = Blender frames {:.0}..{:.0} at {} fps, t = {:.6}..{:.6} s) in {:.2} s",
         glb_path.display(),
         s.bytes as f64 / 1e6,
@@ -1196,11 +1197,11 @@ pub fn run(args: &GltfArgs) -> Result<(), PostError> {
         start.elapsed().as_secs_f64()
     );
     if let Some(note) = &s.walls_note {
-        println!("note: {note}");
+        grains_core::say!("note: {note}");
     }
-    println!("wrote {}", py.display());
+    grains_core::say!("wrote {}", py.display());
     match &args.mp4 {
-        None => println!("render: blender -b -P {} -a", py.display()),
+        None => grains_core::say!("render: blender -b -P {} -a", py.display()),
         Some(file) => {
             let file = file.clone().unwrap_or_else(|| out.join("scene.mp4"));
             render_mp4(&py, &file)?;
@@ -1218,7 +1219,12 @@ fn render_mp4(py: &Path, file: &Path) -> Result<(), PostError> {
     } else {
         std::env::current_dir().map(|d| d.join(file)).unwrap_or_else(|_| file.to_path_buf())
     };
-    println!("rendering {} with {} -b -P {} -a -- --mp4 ...", file.display(), blender.to_string_lossy(), py.display());
+    grains_core::say!(
+        "rendering {} with {} -b -P {} -a -- --mp4 ...",
+        file.display(),
+        blender.to_string_lossy(),
+        py.display()
+    );
     let start = std::time::Instant::now();
     let status = std::process::Command::new(&blender)
         .arg("-b")
@@ -1238,7 +1244,7 @@ fn render_mp4(py: &Path, file: &Path) -> Result<(), PostError> {
             file.display()
         )));
     }
-    println!("wrote {} in {:.1} s", file.display(), start.elapsed().as_secs_f64());
+    grains_core::say!("wrote {} in {:.1} s", file.display(), start.elapsed().as_secs_f64());
     Ok(())
 }
 

@@ -295,7 +295,7 @@ pub fn run(args: &RenderArgs) -> Result<(), PostError> {
     let out_dir = args.out.clone().unwrap_or_else(|| args.dir.join("render"));
     std::fs::create_dir_all(&out_dir).map_err(|e| PostError::io(format!("creating {}", out_dir.display()), e))?;
     let c = &camera;
-    println!(
+    grains_core::say!(
         "rendering {} frame(s) of {} at {width}x{height}, {} samples/pixel; camera at ({:.4}, {:.4}, {:.4}) m, fov {:.1}°",
         sel.len(),
         args.dir.display(),
@@ -338,7 +338,7 @@ pub fn run(args: &RenderArgs) -> Result<(), PostError> {
     }
     pb.finish_and_clear();
     let secs = t_render.elapsed().as_secs_f64();
-    println!(
+    grains_core::say!(
         "wrote {} PNG frame(s) to {} in {:.1} s ({:.3} s per frame, of which BVH build {:.4} s)",
         paths.len(),
         out_dir.display(),
@@ -347,13 +347,13 @@ pub fn run(args: &RenderArgs) -> Result<(), PostError> {
         bvh_total / paths.len() as f64
     );
     if let Some(first) = paths.first() {
-        println!("first frame: {}", first.display());
+        grains_core::say!("first frame: {}", first.display());
     }
 
     if !args.no_video {
         make_video(args, &paths, width, height, &out_dir)?;
     }
-    println!("done in {:.1} s", t_start.elapsed().as_secs_f64());
+    grains_core::say!("done in {:.1} s", t_start.elapsed().as_secs_f64());
     Ok(())
 }
 
@@ -437,7 +437,7 @@ fn make_video(args: &RenderArgs, paths: &[PathBuf], width: u32, height: u32, out
     let t = Instant::now();
     if !wants_gif(&requested) && video::ffmpeg_available() {
         video::write_mp4(paths, width, height, args.fps, &requested)?;
-        println!(
+        grains_core::say!(
             "video: ffmpeg (H.264 MP4, yuv420p, {} fps, {} frames) -> {} ({:.1} s)",
             args.fps,
             paths.len(),
@@ -447,12 +447,12 @@ fn make_video(args: &RenderArgs, paths: &[PathBuf], width: u32, height: u32, out
     } else {
         let gif = if wants_gif(&requested) { requested } else { requested.with_extension("gif") };
         if !wants_gif(args.video.as_deref().unwrap_or(Path::new(""))) {
-            println!("video: ffmpeg is not on PATH; writing an animated GIF instead");
+            grains_core::say!("video: ffmpeg is not on PATH; writing an animated GIF instead");
         }
         video::write_gif(paths, width, height, args.fps, &gif)?;
         // GIF delays are whole hundredths of a second: say what the file really plays at.
         let gif_fps = 100.0 / (100.0 / args.fps).round().max(1.0);
-        println!(
+        grains_core::say!(
             "video: GIF ({} frames, {} fps) -> {} ({:.1} s)",
             paths.len(),
             overlay::format_value(gif_fps),
