@@ -181,7 +181,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Run(a) => return run(a),
         Command::Scene => {
-            grains_core::say::say_raw(&grains_core::scene::scene_help());
+            grains_core::say::say_raw(grains_core::scene::scene_help());
             Ok(())
         }
         Command::Paraview(a) => grains_post::paraview::run(a),
