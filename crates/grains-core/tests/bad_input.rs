@@ -86,3 +86,16 @@ fn b14_huge_and_tiny_normals_mean_their_direction() {
         }
     }
 }
+
+#[test]
+fn b17_camera_problems_are_scene_errors() {
+    let base = format!("{HEAD}[[particle]]\nradius = 0.01\nposition = [0, 1, 0]\n");
+    for (camera, key) in [
+        ("position = [0, 0, 1]\nlook_at = [0, 0, 1]\n", "camera.look_at"),
+        ("position = [0, 1, 0]\nlook_at = [0, 0, 0]\nup = [0, 1, 0]\n", "camera.up"),
+        ("position = [0, 0, 1]\nlook_at = [0, 0, 0]\nup = [0, 0, 0]\n", "camera.up"),
+    ] {
+        let e = refused(&format!("{base}[camera]\n{camera}"));
+        assert!(e.contains(key), "{camera}: {e}");
+    }
+}

@@ -156,10 +156,22 @@ pub(crate) fn check_camera(ctx: &Ctx, c: &Option<CameraSpec>) -> Result<Option<C
     if !(fov > 0.0 && fov < 180.0) {
         return Err(ctx.err(&p("fov"), format!("fov must be in (0, 180) degrees, got {fov}")));
     }
-    Ok(Some(Camera {
-        position: ctx.finite3(&p("position"), c.position, "position")?,
-        look_at: ctx.finite3(&p("look_at"), c.look_at, "look_at")?,
-        up: ctx.finite3(&p("up"), c.up.unwrap_or([0.0, 1.0, 0.0]), "up")?,
-        fov_deg: fov,
-    }))
+    let position = ctx.finite3(&p("position"), c.position, "position")?;
+    let look_at = ctx.finite3(&p("look_at"), c.look_at, "look_at")?;
+    let up = ctx.finite3(&p("up"), c.up.unwrap_or([0.0, 1.0, 0.0]), "up")?;
+    // What `grains render` would refuse, refused here, before the run (issue 9, B17).
+    let view = crate::math::V3::from_array(look_at) - crate::math::V3::from_array(position);
+    let Some(view) = crate::math::unit_vector(view) else {
+        return Err(ctx.err(&p("look_at"), "look_at is the camera position itself: the camera looks nowhere"));
+    };
+    let Some(up_u) = crate::math::unit_vector(crate::math::V3::from_array(up)) else {
+        return Err(ctx.err(&p("up"), "up must not be the zero vector"));
+    };
+    if view.cross(up_u).length() < 1e-9 {
+        return Err(ctx.err(
+            &p("up"),
+            format!("up {up:?} is parallel to the view direction (look_at − position): give another up"),
+        ));
+    }
+    Ok(Some(Camera { position, look_at, up, fov_deg: fov }))
 }
