@@ -20,23 +20,61 @@ struct FileWriter {
     jobs: Option<std::sync::mpsc::SyncSender<(PathBuf, Vec<u8>)>>,
     spare: std::sync::mpsc::Receiver<Vec<u8>>,
     thread: Option<std::thread::JoinHandle<Result<(), RunError>>>,
+    /// Files handed to the thread so far.
+    sent: usize,
+    /// Files the thread has written (renamed into place) so far, in the order sent.
+    written: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+/// One series (`.pvd` or `.vtk.series`): its entries, and for each the number of files that must
+/// be on disk before it may be listed (issue 9, B4: a series named frames still queued for the
+/// writer thread, and a kill left them missing).
+#[derive(Default)]
+struct Series {
+    entries: Vec<(f64, String)>,
+    needs: Vec<usize>,
+}
+
+impl Series {
+    fn push(&mut self, time: f64, name: String, needs: usize) {
+        self.entries.push((time, name));
+        self.needs.push(needs);
+    }
+
+    fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// The entries whose files are all on disk once `written` files are.
+    fn listed(&self, written: usize) -> &[(f64, String)] {
+        &self.entries[..self.needs.partition_point(|&n| n <= written)]
+    }
 }
 
 impl FileWriter {
     fn start() -> FileWriter {
         let (jobs, rx) = std::sync::mpsc::sync_channel::<(PathBuf, Vec<u8>)>(8);
         let (give_back, spare) = std::sync::mpsc::channel::<Vec<u8>>();
+        let written = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let count = written.clone();
         let thread = std::thread::spawn(move || {
             let mut result = Ok(());
             for (path, bytes) in rx {
                 if result.is_ok() {
                     result = write_atomic(&path, &bytes).map_err(io(format!("cannot write {}", path.display())));
+                    if result.is_ok() {
+                        count.fetch_add(1, std::sync::atomic::Ordering::Release);
+                    }
                 }
                 let _ = give_back.send(bytes);
             }
             result
         });
-        FileWriter { jobs: Some(jobs), spare, thread: Some(thread) }
+        FileWriter { jobs: Some(jobs), spare, thread: Some(thread), sent: 0, written }
     }
 
     /// A cleared buffer (a returned one when available).
@@ -46,13 +84,20 @@ impl FileWriter {
         b
     }
 
-    fn send(&mut self, path: PathBuf, bytes: Vec<u8>) -> Result<(), RunError> {
+    /// Queue a file; gives the number of files that are on disk once this one is.
+    fn send(&mut self, path: PathBuf, bytes: Vec<u8>) -> Result<usize, RunError> {
         let sent = self.jobs.as_ref().map(|j| j.send((path, bytes)).is_ok()).unwrap_or(false);
         if sent {
-            Ok(())
+            self.sent += 1;
+            Ok(self.sent)
         } else {
-            self.join()
+            self.join().map(|_| self.sent)
         }
+    }
+
+    /// Files on disk so far.
+    fn written(&self) -> usize {
+        self.written.load(std::sync::atomic::Ordering::Acquire)
     }
 
     fn join(&mut self) -> Result<(), RunError> {
@@ -79,19 +124,21 @@ pub struct RunWriter {
     stats_text: Vec<u8>,
     files: FileWriter,
     frame: Frame,
-    vtk_entries: Vec<(f64, String)>,
-    vtp_entries: Vec<(f64, String)>,
-    wall_entries: Vec<(f64, String)>,
+    vtk_entries: Series,
+    vtp_entries: Series,
+    wall_entries: Series,
     /// Digits of the frame numbers in file names ([`legacy_vtk::frame_number_width`]).
     width: usize,
     /// The contact network of the frame being written, and the series of its files.
     contacts: crate::frame::ContactFrame,
-    contact_entries: Vec<(f64, String)>,
+    contact_entries: Series,
     /// The scene's walls (drawn at each frame's time when they move).
     scene_walls: Scene,
     walls_move: bool,
     wall_region: Option<([f64; 3], [f64; 3])>,
     wall_file: String,
+    /// Files on disk once the last walls file is.
+    wall_needs: usize,
     walls_csv: Option<AtomicFile>,
     walls_text: Vec<u8>,
     /// When the series files were last rewritten.
@@ -185,16 +232,17 @@ impl RunWriter {
             stats_text: Vec::with_capacity(1 << 16),
             files: FileWriter::start(),
             frame: Frame::default(),
-            vtk_entries: Vec::new(),
-            vtp_entries: Vec::new(),
-            wall_entries: Vec::new(),
+            vtk_entries: Series::default(),
+            vtp_entries: Series::default(),
+            wall_entries: Series::default(),
             width: legacy_vtk::frame_number_width(scene.steps, scene.output.output_frequency),
             contacts: Default::default(),
-            contact_entries: Vec::new(),
+            contact_entries: Series::default(),
             scene_walls: Scene { particles: Default::default(), source_text: String::new(), ..scene.clone() },
             walls_move: scene.walls_move(),
             wall_region: None,
             wall_file: String::new(),
+            wall_needs: 0,
             walls_csv,
             walls_text: Vec::new(),
             series_written: None,
@@ -302,8 +350,8 @@ impl RunWriter {
             let name = legacy_vtk::file_name(k, self.width);
             let mut buf = self.files.buffer();
             legacy_vtk::encode(&mut buf, k, sim.step, time, p);
-            self.files.send(self.dir.join("output").join(&name), buf)?;
-            self.vtk_entries.push((time, name));
+            let needs = self.files.send(self.dir.join("output").join(&name), buf)?;
+            self.vtk_entries.push(time, name, needs);
         }
         if self.settings.vtp {
             sim.fill_frame(&mut self.frame);
@@ -311,15 +359,15 @@ impl RunWriter {
             let name = format!("particles_{k:0width$}.vtp");
             let mut buf = self.files.buffer();
             vtp::encode_particles_vtp(&self.frame, self.settings.vtp_compress, &mut buf);
-            self.files.send(self.dir.join("particles").join(&name), buf)?;
-            self.vtp_entries.push((time, format!("particles/{name}")));
+            let needs = self.files.send(self.dir.join("particles").join(&name), buf)?;
+            self.vtp_entries.push(time, format!("particles/{name}"), needs);
             if self.settings.contacts {
                 sim.fill_contacts(&mut self.contacts);
                 let cname = format!("contacts_{k:0width$}.vtp");
                 let mut buf = self.files.buffer();
                 vtp::encode_contacts_vtp(&self.contacts, self.settings.vtp_compress, &mut buf);
-                self.files.send(self.dir.join("contacts").join(&cname), buf)?;
-                self.contact_entries.push((time, format!("contacts/{cname}")));
+                let needs = self.files.send(self.dir.join("contacts").join(&cname), buf)?;
+                self.contact_entries.push(time, format!("contacts/{cname}"), needs);
             }
             if !self.scene_walls.walls.is_empty() {
                 // Planes are drawn over the region the particles have occupied so far (grown by a
@@ -341,10 +389,10 @@ impl RunWriter {
                         if self.walls_move { format!("walls_{k:0width$}.vtp") } else { "walls_still.vtp".to_string() };
                     let mut buf = self.files.buffer();
                     vtp::encode_walls_vtp(&self.scene_walls.wall_shapes_at(time), lo, hi, &mut buf);
-                    self.files.send(self.dir.join("walls").join(&wname), buf)?;
+                    self.wall_needs = self.files.send(self.dir.join("walls").join(&wname), buf)?;
                     self.wall_file = format!("walls/{wname}");
                 }
-                self.wall_entries.push((time, self.wall_file.clone()));
+                self.wall_entries.push(time, self.wall_file.clone(), self.wall_needs);
             }
         }
         // Keep the series files current so an interrupted run stays readable: after the first frame, then
@@ -358,21 +406,25 @@ impl RunWriter {
     }
 
     fn write_series(&self) -> Result<(), RunError> {
+        let written = self.files.written();
         if self.settings.vtk {
             let path = self.dir.join("output").join("ptcl.vtk.series");
-            write_atomic(&path, legacy_vtk::series_json(&self.vtk_entries).as_bytes())
+            write_atomic(&path, legacy_vtk::series_json(self.vtk_entries.listed(written)).as_bytes())
                 .map_err(io(format!("cannot write {}", path.display())))?;
         }
         if self.settings.vtp {
             let path = self.dir.join("particles.pvd");
-            vtp::write_pvd(&path, &self.vtp_entries).map_err(io(format!("cannot write {}", path.display())))?;
+            vtp::write_pvd(&path, self.vtp_entries.listed(written))
+                .map_err(io(format!("cannot write {}", path.display())))?;
             if !self.wall_entries.is_empty() {
                 let path = self.dir.join("walls.pvd");
-                vtp::write_pvd(&path, &self.wall_entries).map_err(io(format!("cannot write {}", path.display())))?;
+                vtp::write_pvd(&path, self.wall_entries.listed(written))
+                    .map_err(io(format!("cannot write {}", path.display())))?;
             }
             if self.settings.contacts {
                 let path = self.dir.join("contacts.pvd");
-                vtp::write_pvd(&path, &self.contact_entries).map_err(io(format!("cannot write {}", path.display())))?;
+                vtp::write_pvd(&path, self.contact_entries.listed(written))
+                    .map_err(io(format!("cannot write {}", path.display())))?;
             }
         }
         Ok(())
@@ -431,4 +483,45 @@ fn region(pos: &[crate::math::V3], radius: &[f64]) -> ([f64; 3], [f64; 3]) {
         hi[k] += pad;
     }
     (lo, hi)
+}
+
+#[cfg(test)]
+mod series_tests {
+    use super::*;
+
+    /// Issue 9, B4: a series lists an entry only once every file queued up to it is on disk.
+    /// Three frames queued as files 1, 2, 3 (a walls entry needing file 2 beside them): with 0, 1
+    /// and 3 files written, 0, 1 and 3 entries are listed.
+    #[test]
+    fn a_series_lists_only_frames_on_disk() {
+        let mut s = Series::default();
+        for (k, needs) in [1usize, 2, 3].into_iter().enumerate() {
+            s.push(k as f64 * 0.1, format!("f{k}"), needs);
+        }
+        assert_eq!(s.listed(0).len(), 0);
+        assert_eq!(s.listed(1), &[(0.0, "f0".to_string())]);
+        assert_eq!(s.listed(3).len(), 3);
+        assert_eq!(s.listed(99).len(), 3);
+    }
+
+    /// The writer thread counts what it has renamed into place: after `join`, every file sent.
+    #[test]
+    fn the_writer_counts_the_files_it_wrote() {
+        let d = std::env::temp_dir().join(format!("grains-writer-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        let mut w = FileWriter::start();
+        let mut last = 0;
+        for k in 0..20 {
+            last = w.send(d.join(format!("f{k}")), vec![k as u8; 1000]).unwrap();
+            // Whatever the thread has done so far is on disk.
+            let done = w.written();
+            assert!(done <= last);
+            for j in 0..done {
+                assert!(d.join(format!("f{j}")).is_file(), "file {j} counted but missing");
+            }
+        }
+        w.join().unwrap();
+        assert_eq!((last, w.written()), (20, 20));
+        let _ = std::fs::remove_dir_all(&d);
+    }
 }
