@@ -158,21 +158,36 @@ impl ArrayDesc<'_> {
     }
 }
 
+impl<'a> ArrayDesc<'a> {
+    fn new(
+        section: Section,
+        name: &'static str,
+        vtk_type: &'static str,
+        components: usize,
+        tuples: usize,
+        src: Src<'a>,
+    ) -> ArrayDesc<'a> {
+        ArrayDesc { section, name, vtk_type, components, tuples, component_names: &[], src }
+    }
+}
+
+/// The `TimeValue` field array (s) of a frame file.
+fn time_field(time: &f64) -> ArrayDesc<'_> {
+    ArrayDesc::new(Section::Field, "TimeValue", "Float64", 1, 1, Src::F1(std::slice::from_ref(time)))
+}
+
+/// The `step` field array of a frame file.
+fn step_field(step: &u64) -> ArrayDesc<'_> {
+    ArrayDesc::new(Section::Field, "step", "Int64", 1, 1, Src::Id(std::slice::from_ref(step)))
+}
+
 fn particle_arrays(frame: &Frame) -> Vec<ArrayDesc<'_>> {
     let n = frame.len();
-    let a = |section, name, vtk_type, components, src| ArrayDesc {
-        section,
-        name,
-        vtk_type,
-        components,
-        tuples: n,
-        component_names: &[],
-        src,
-    };
+    let a = |section, name, vtk_type, components, src| ArrayDesc::new(section, name, vtk_type, components, n, src);
     use Section::*;
     vec![
-        ArrayDesc { tuples: 1, ..a(Field, "TimeValue", "Float64", 1, Src::F1(std::slice::from_ref(&frame.time))) },
-        ArrayDesc { tuples: 1, ..a(Field, "step", "Int64", 1, Src::Id(std::slice::from_ref(&frame.step))) },
+        time_field(&frame.time),
+        step_field(&frame.step),
         a(PointData, "id", "Int64", 1, Src::Id(&frame.id)),
         a(PointData, "radius", "Float64", 1, Src::F1(&frame.radius)),
         a(PointData, "velocity", "Float64", 3, Src::F3(&frame.velocity)),
@@ -265,15 +280,7 @@ impl VtpEncoder {
                 }
             }
         }
-        let a = |section, name, vtk_type, tuples, src| ArrayDesc {
-            section,
-            name,
-            vtk_type,
-            components: 1,
-            tuples,
-            component_names: &[],
-            src,
-        };
+        let a = |section, name, vtk_type, tuples, src| ArrayDesc::new(section, name, vtk_type, 1, tuples, src);
         let arrays = vec![
             a(Section::CellData, "wall", "Int32", owner.len(), Src::I32(&owner)),
             ArrayDesc { components: 3, ..a(Section::Points, "Points", "Float64", pts.len(), Src::Points(&pts)) },
@@ -297,19 +304,11 @@ impl VtpEncoder {
         ids_j.extend(c.ids.iter().map(|p| p[1]));
         let n = c.len();
         let ends: &[[f64; 3]] = c.ends.as_flattened();
-        let a = |section, name, vtk_type, components, src| ArrayDesc {
-            section,
-            name,
-            vtk_type,
-            components,
-            tuples: n,
-            component_names: &[],
-            src,
-        };
+        let a = |section, name, vtk_type, components, src| ArrayDesc::new(section, name, vtk_type, components, n, src);
         use Section::*;
         let arrays = vec![
-            ArrayDesc { tuples: 1, ..a(Field, "TimeValue", "Float64", 1, Src::F1(std::slice::from_ref(&c.time))) },
-            ArrayDesc { tuples: 1, ..a(Field, "step", "Int64", 1, Src::Id(std::slice::from_ref(&c.step))) },
+            time_field(&c.time),
+            step_field(&c.step),
             a(CellData, "normal_force", "Float64", 1, Src::F1(&c.normal_force)),
             a(CellData, "tangential_force", "Float64", 1, Src::F1(&c.tangential_force)),
             a(CellData, "force", "Float64", 3, Src::F3(&c.force)),
