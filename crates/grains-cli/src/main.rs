@@ -61,6 +61,15 @@ struct RunArgs {
     /// After the run, also plot and render a video (`grains plot` + `grains render`).
     #[arg(long)]
     render: bool,
+    /// Go on with the run in DIR from its newest usable checkpoint (the scene is DIR/scene.toml).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "out"])]
+    resume: Option<PathBuf>,
+    /// Stop at this step with a checkpoint, to go on later with --resume.
+    #[arg(long, value_name = "STEP")]
+    stop_at: Option<u64>,
+    /// Seconds between status lines when stderr is not a terminal (a batch job).
+    #[arg(long, value_name = "SECONDS", default_value_t = 10.0)]
+    status_every: f64,
 }
 
 /// Build a post-processing command's options as if typed on the command line.
@@ -81,7 +90,26 @@ fn run(a: &RunArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let scene = match &a.scene {
+    if !(a.status_every > 0.0 && a.status_every.is_finite()) {
+        grains_core::warn!("error: --status-every must be a positive number of seconds, got {}", a.status_every);
+        return ExitCode::from(2);
+    }
+    let resume_scene = a.resume.as_ref().map(|d| d.join("scene.toml"));
+    if let Some(d) = &a.resume {
+        let log = std::fs::read_to_string(d.join("run.log")).unwrap_or_default();
+        if log.lines().any(|l| l == "status: completed") {
+            grains_core::say!("grains: {} holds a completed run: nothing to resume", d.display());
+            return ExitCode::SUCCESS;
+        }
+        if !resume_scene.as_ref().is_some_and(|p| p.is_file()) {
+            grains_core::warn!(
+                "error: --resume {}: there is no scene.toml in it, so it is not a grains run folder",
+                d.display()
+            );
+            return ExitCode::from(2);
+        }
+    }
+    let scene = match resume_scene.as_ref().or(a.scene.as_ref()) {
         Some(p) => match Scene::load(p) {
             Ok(s) => s,
             Err(e) => {
@@ -91,7 +119,11 @@ fn run(a: &RunArgs) -> ExitCode {
         },
         None => Scene::tutorial(),
     };
-    let dir = a.out.clone().unwrap_or_else(|| grains_core::scene::default_out_dir(a.scene.as_deref()));
+    let dir = a
+        .resume
+        .clone()
+        .or_else(|| a.out.clone())
+        .unwrap_or_else(|| grains_core::scene::default_out_dir(a.scene.as_deref()));
     let tty = std::io::stderr().is_terminal();
     let bar = if tty {
         let b = indicatif::ProgressBar::new(scene.steps);
@@ -115,7 +147,9 @@ fn run(a: &RunArgs) -> ExitCode {
             grains_core::warn!("{w}");
         }
     };
+    let mut on_status = |line: &str| grains_core::warn!("{line}");
     let every = (scene.steps / 200).max(1);
+    grains_core::run::catch_interrupts();
     let result = run_scene(
         &scene,
         &dir,
@@ -124,12 +158,25 @@ fn run(a: &RunArgs) -> ExitCode {
             progress: if tty { Some(&mut on_progress) } else { None },
             progress_every: every,
             warn: &mut warn,
+            status: if tty { None } else { Some(&mut on_status) },
+            status_seconds: a.status_every,
+            resume: a.resume.is_some(),
+            stop_at: a.stop_at,
         },
     );
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     match result {
+        Ok(s) if !s.complete => {
+            grains_core::say!(
+                "grains: stopped at step {} of {} with a checkpoint (--stop-at); go on with `grains run --resume {}`",
+                s.steps,
+                scene.steps,
+                dir.display()
+            );
+            return ExitCode::SUCCESS;
+        }
         Ok(s) => {
             grains_core::say!(
                 "grains: {} steps of {} particle{} ({} s simulated) in {:.3} s wall time, {:.0} steps/s; wrote {}",
@@ -148,6 +195,8 @@ fn run(a: &RunArgs) -> ExitCode {
                 RunError::Scene(_) | RunError::Unstable(_) => 2,
                 RunError::Io { .. } => 2,
                 RunError::Physics(_) => 3,
+                RunError::Resume(_) => 2,
+                RunError::Interrupted { signal, .. } => (128 + signal).clamp(0, 255) as u8,
             });
         }
     }

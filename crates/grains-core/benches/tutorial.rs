@@ -11,12 +11,7 @@ fn main() {
     let mut times = Vec::new();
     for _ in 0..7 {
         let t = Instant::now();
-        run_scene(
-            &scene,
-            &dir,
-            RunOptions { allow_unstable: false, progress: None, progress_every: 1, warn: &mut |_| {} },
-        )
-        .expect("tutorial runs");
+        run_scene(&scene, &dir, RunOptions::new(&mut |_| {})).expect("tutorial runs");
         times.push(t.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);

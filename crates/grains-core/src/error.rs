@@ -38,6 +38,12 @@ pub enum RunError {
     Io { what: String, source: std::io::Error },
     #[error("{0}")]
     Unstable(String),
+    /// Stopped by SIGINT or SIGTERM after a checkpoint; the message says how to resume.
+    #[error("{message}")]
+    Interrupted { signal: i32, message: String },
+    /// A checkpoint or run folder that cannot be resumed.
+    #[error("{0}")]
+    Resume(String),
 }
 
 impl RunError {

@@ -6,6 +6,7 @@
 //! `integrate` → `output` (motion file, legacy VTK, VTP, statistics).
 //! Physics follows `shared/spec/physics.md`; each function cites the section it implements.
 
+pub mod checkpoint;
 pub mod contact;
 pub mod error;
 pub mod faces;
@@ -15,6 +16,7 @@ pub mod integrate;
 pub mod math;
 pub mod neighbour;
 pub mod output;
+pub mod progress;
 pub mod run;
 pub mod say;
 pub mod scene;

@@ -46,7 +46,7 @@ pub fn quat_to_wxyz(q: DQuat) -> [f64; 4] {
 
 /// SplitMix64 (Steele, Lea & Flood 2014): ten lines give lattice velocities that stay the same
 /// across crate versions, which a `rand` dependency would not promise.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SplitMix64(u64);
 
 impl SplitMix64 {

@@ -21,7 +21,7 @@ pub fn parallel(n: usize) -> bool {
 }
 
 /// A uniform grid of cubic cells with particles sorted into them (counting sort, index order kept).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct CellGrid {
     origin: V3,
     inv_cell: [f64; 3],
@@ -278,7 +278,7 @@ pub fn first_overlap(pos: &[V3], radius: &[f64], fraction: f64) -> Option<(usize
 }
 
 /// The half Verlet list with per-pair contact state.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList {
     /// Row starts, length n + 1: pairs of particle i are `start[i]..start[i+1]`.
     pub start: Vec<u32>,
@@ -323,6 +323,39 @@ pub struct NeighbourList {
 }
 
 impl NeighbourList {
+    /// Whether the list fits `n` particles: row and column starts, pair indices and per-pair arrays
+    /// (a check on a list read back from a checkpoint).
+    pub fn check(&self, n: usize) -> Result<(), String> {
+        let pairs = self.second.len();
+        // Starts of n rows over `total` entries (or none yet).
+        let rows_ok = |s: &[u32], total: usize| {
+            s.is_empty()
+                || (s.len() == n + 1 && s[0] == 0 && s.windows(2).all(|w| w[0] <= w[1]) && s[n] as usize == total)
+        };
+        let per_pair = |len: usize| len == 0 || len == pairs;
+        if !rows_ok(&self.start, pairs) {
+            return Err("row starts do not fit".into());
+        }
+        if self.spring.len() != pairs || !per_pair(self.aux.len()) || !per_pair(self.shift.len()) {
+            return Err("per-pair arrays differ in length".into());
+        }
+        if self.second.iter().any(|&i| i as usize >= n) || self.shift.iter().any(|&c| c >= 27) {
+            return Err("an index is out of range".into());
+        }
+        // After particles were added or removed (`renumber`) the rows are current but the pair and
+        // column arrays wait for the rebuild that the cleared reference asks for.
+        if self.reference.is_empty() {
+            return Ok(());
+        }
+        if self.reference.len() != n || self.first.len() != pairs || !rows_ok(&self.col_start, self.col_pair.len()) {
+            return Err("the list arrays differ in length".into());
+        }
+        if self.first.iter().any(|&i| i as usize >= n) || self.col_pair.iter().any(|&k| k as usize >= pairs) {
+            return Err("an index is out of range".into());
+        }
+        Ok(())
+    }
+
     /// An empty list with skin `skin` (m).
     pub fn new(skin: f64) -> NeighbourList {
         NeighbourList { skin, ..Default::default() }

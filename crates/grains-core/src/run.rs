@@ -2,9 +2,11 @@
 
 use crate::error::RunError;
 use crate::output::run_dir::RunWriter;
+use crate::progress::{Eta, Status};
 use crate::scene::Scene;
 use crate::sim::{Simulation, TimeStepLimits};
 use std::path::Path;
+use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::Instant;
 
 /// What a finished (or stopped) run reports.
@@ -22,6 +24,10 @@ pub struct RunSummary {
     pub particles: usize,
     /// Neighbour-list builds.
     pub neighbour_builds: u64,
+    /// The run reached its last step (not stopped by `--stop-at`).
+    pub complete: bool,
+    /// The step it was resumed from (0: it started at the beginning).
+    pub resumed_from: u64,
 }
 
 /// Options of a run.
@@ -34,6 +40,31 @@ pub struct RunOptions<'a> {
     pub progress_every: u64,
     /// Called with each warning.
     pub warn: &'a mut dyn FnMut(&str),
+    /// Called with a status line (step, time, speed, ETA, particles, contacts, overlap) every
+    /// `status_seconds` of wall time: for batch jobs, where no progress bar shows.
+    pub status: Option<&'a mut dyn FnMut(&str)>,
+    /// Seconds between status lines.
+    pub status_seconds: f64,
+    /// Go on from the newest usable checkpoint in the run folder.
+    pub resume: bool,
+    /// Stop at this step with a checkpoint, as an interruption would (to continue later).
+    pub stop_at: Option<u64>,
+}
+
+impl<'a> RunOptions<'a> {
+    /// Options of a plain run: no progress calls, warnings to `warn`.
+    pub fn new(warn: &'a mut dyn FnMut(&str)) -> RunOptions<'a> {
+        RunOptions {
+            allow_unstable: false,
+            progress: None,
+            progress_every: 1000,
+            warn,
+            status: None,
+            status_seconds: 10.0,
+            resume: false,
+            stop_at: None,
+        }
+    }
 }
 
 /// Check the time step against the scene's limits: a warning above the tutorial's recommendation,
@@ -81,74 +112,115 @@ pub fn floor_digits(x: f64, digits: i32) -> f64 {
     }
 }
 
-/// Run `scene` into folder `dir`.
-pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSummary, RunError> {
-    check_time_step(scene, opts.allow_unstable, opts.warn)?;
-    let mut writer = RunWriter::create(dir, scene)?;
-    let mut sim = Simulation::new(scene);
-    let start = Instant::now();
-    let mut progress = opts.progress;
-    let every = opts.progress_every.max(1);
-    let mut failure = None;
-    // Forces at step 0 so the first frame reports contacts and forces.
-    if let Err(e) = sim.compute_forces() {
-        failure = Some(e);
+/// The signal (SIGINT or SIGTERM) a run was asked to stop by; 0: none. Set by the handler that
+/// [`catch_interrupts`] installs; [`run_scene`] finishes the frame, writes a checkpoint and stops.
+pub static INTERRUPT: AtomicI32 = AtomicI32::new(0);
+
+#[cfg(unix)]
+extern "C" fn on_interrupt(signal: libc::c_int) {
+    // A second signal while the first is handled ends the process at once. Both calls are
+    // async-signal-safe (a lock-free atomic and _exit).
+    if INTERRUPT.swap(signal, Ordering::SeqCst) != 0 {
+        // SAFETY: _exit is async-signal-safe.
+        unsafe { libc::_exit(128 + signal) }
     }
+}
+
+/// Make SIGINT and SIGTERM ask the run to stop cleanly (see [`INTERRUPT`]).
+pub fn catch_interrupts() {
+    #[cfg(unix)]
+    // SAFETY: installing a handler that only touches an atomic (and _exit) before threads start.
+    unsafe {
+        let handler = on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
+}
+
+/// Name of a signal for messages.
+pub fn signal_name(signal: i32) -> String {
+    match signal {
+        2 => "SIGINT".into(),
+        15 => "SIGTERM".into(),
+        s => format!("signal {s}"),
+    }
+}
+
+/// Seconds between rewrites of `run.log` while a run goes.
+pub const LOG_SECONDS: f64 = 10.0;
+
+/// How a run ended short of its last step without a failure.
+enum Stop {
+    Signal(i32),
+    At(u64),
+}
+
+/// The run's simulation and writer, from the start or from the newest usable checkpoint.
+fn start_or_resume(
+    scene: &Scene,
+    dir: &Path,
+    resume: bool,
+    warn: &mut dyn FnMut(&str),
+) -> Result<(Simulation, RunWriter, u64, Option<RunError>), RunError> {
+    let checkpoint = if resume {
+        let path = dir.join("scene.toml");
+        let bytes = std::fs::read(&path).map_err(|e| RunError::io(format!("cannot read {}", path.display()), e))?;
+        crate::checkpoint::newest_usable(dir, crate::checkpoint::scene_hash(&bytes), warn, |c| {
+            let mut sim = Simulation::new(scene);
+            let saved = c.restore(&mut sim)?;
+            Ok((sim, saved))
+        })
+    } else {
+        None
+    };
+    if let Some((step, (sim, saved))) = checkpoint {
+        warn(&format!("resuming {} from its checkpoint at step {step} of {}", dir.display(), scene.steps));
+        let writer = RunWriter::resume(dir, scene, Some(saved))?;
+        return Ok((sim, writer, step, None));
+    }
+    let mut writer = if resume {
+        warn(&format!("{}: no usable checkpoint: the run starts again from step 0", dir.display()));
+        RunWriter::resume(dir, scene, None)?
+    } else {
+        RunWriter::create(dir, scene)?
+    };
+    let mut sim = Simulation::new(scene);
+    // Forces at step 0 so the first frame reports contacts and forces.
+    let failure = sim.compute_forces().err().map(RunError::from);
     if failure.is_none() {
         writer.observe(&sim)?;
-        while sim.step < scene.steps {
-            // Run straight to the next step anything is written or reported at.
-            let next = writer
-                .next_observation(sim.step)
-                .min(next_multiple(sim.step, every))
-                .min(sim.next_event(sim.step))
-                .min(scene.steps);
-            if let Err(e) = sim.advance(next - sim.step) {
-                failure = Some(e);
-                break;
-            }
-            if next == scene.steps || sim.next_event(next - 1) == next {
-                if let Err(e) = sim.handle_events() {
-                    failure = Some(e);
-                    writer.observe(&sim)?;
-                    break;
-                }
-            }
-            writer.observe(&sim)?;
-            if sim.step % every == 0 {
-                if let Some(p) = progress.as_mut() {
-                    p(sim.step);
-                }
-            }
-        }
     }
-    let wall = start.elapsed().as_secs_f64();
-    let summary = RunSummary {
-        steps: sim.step,
-        wall_seconds: wall,
-        steps_per_second: if wall > 0.0 { sim.step as f64 / wall } else { 0.0 },
-        final_time: sim.time(),
-        particles: sim.world.particles.len(),
-        neighbour_builds: sim.list.builds,
-    };
-    let status = match &failure {
-        None => "completed".to_string(),
-        Some(e) => format!("stopped: {e}"),
-    };
-    let log = format!(
+    Ok((sim, writer, 0, failure))
+}
+
+/// Write a checkpoint of the run at its current step.
+fn write_checkpoint(sim: &Simulation, writer: &mut RunWriter, dir: &Path, scene_hash: u64) -> Result<(), RunError> {
+    let saved = writer.save()?;
+    let bytes = crate::checkpoint::encode(sim, &saved, scene_hash).map_err(|e| RunError::Resume(e.to_string()))?;
+    crate::checkpoint::write(dir, sim.step, &bytes)
+        .map(|_| ())
+        .map_err(|e| RunError::io(format!("cannot write the checkpoint of step {} in {}", sim.step, dir.display()), e))
+}
+
+/// The text of `run.log`.
+fn log_text(scene: &Scene, sim: &Simulation, status: &str, wall: f64, resumed_from: u64) -> String {
+    let done = sim.step.saturating_sub(resumed_from);
+    let mut log = format!(
         "grains {}\nscene: {}\nstatus: {status}\nparticles: {}\nsteps: {} of {}\nsimulated time: {} s\nwall time: {:.6} s\nsteps per second: {:.1}\nneighbour list builds: {}\nthreads: {}\n",
         crate::VERSION,
         scene.source_name,
-        summary.particles,
-        summary.steps,
+        sim.world.particles.len(),
+        sim.step,
         scene.steps,
-        crate::output::display_seconds(summary.final_time),
-        summary.wall_seconds,
-        summary.steps_per_second,
-        summary.neighbour_builds,
+        crate::output::display_seconds(sim.time()),
+        wall,
+        if wall > 0.0 { done as f64 / wall } else { 0.0 },
+        sim.list.builds,
         rayon::current_num_threads(),
     );
-    let mut log = log;
+    if resumed_from > 0 {
+        log.push_str(&format!("resumed from the checkpoint at step {resumed_from}\n"));
+    }
     if !scene.size_report.is_empty() {
         log.push_str("sizes (radii asked and inserted):\n");
         log.push_str(&scene.size_report);
@@ -165,10 +237,156 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
     for (o, (n, m)) in scene.outlets.iter().zip(&sim.removed) {
         log.push_str(&format!("outlet {}: removed {n} particles, {m:e} kg\n", o.name));
     }
-    writer.finish(&log)?;
-    match failure {
-        None => Ok(summary),
-        Some(e) => Err(e.into()),
+    log
+}
+
+/// A status line of the run now.
+fn status_of(sim: &Simulation, steps: u64, eta: &Eta) -> Status {
+    let st = sim.stats();
+    Status {
+        step: sim.step,
+        steps,
+        time: sim.time(),
+        rate: eta.rate(),
+        eta: eta.seconds_left(steps),
+        particles: sim.world.particles.len(),
+        contacts: st.contacts + st.wall_contacts,
+        max_overlap: st.max_overlap,
+    }
+}
+
+/// Run `scene` into folder `dir` (or, with [`RunOptions::resume`], go on with the run in `dir`
+/// from its newest usable checkpoint).
+pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSummary, RunError> {
+    check_time_step(scene, opts.allow_unstable, opts.warn)?;
+    let start = Instant::now();
+    let (mut sim, mut writer, resumed_from, mut failure) = start_or_resume(scene, dir, opts.resume, opts.warn)?;
+    let scene_hash = std::fs::read(dir.join("scene.toml")).map(|b| crate::checkpoint::scene_hash(&b)).unwrap_or(0);
+    let mut progress = opts.progress;
+    let mut status = opts.status;
+    let every = opts.progress_every.max(1);
+    let out = &scene.output;
+    let stop_at = opts.stop_at.filter(|&s| s > sim.step && s < scene.steps);
+    let mut last_checkpoint = (Instant::now(), (resumed_from > 0).then_some(resumed_from));
+    let mut last_status = Instant::now();
+    let mut last_log = Instant::now();
+    let mut eta = Eta::default();
+    eta.record(0.0, sim.step);
+    let mut stopped = None;
+    while failure.is_none() && sim.step < scene.steps {
+        // Run straight to the next step anything is written or reported at.
+        let mut next = writer
+            .next_observation(sim.step)
+            .min(next_multiple(sim.step, every))
+            .min(sim.next_event(sim.step))
+            .min(scene.steps);
+        if out.checkpoint_every > 0 {
+            next = next.min(next_multiple(sim.step, out.checkpoint_every));
+        }
+        if let Some(s) = stop_at {
+            next = next.min(s);
+        }
+        if let Err(e) = sim.advance(next - sim.step) {
+            failure = Some(e.into());
+            break;
+        }
+        if next == scene.steps || sim.next_event(next - 1) == next {
+            if let Err(e) = sim.handle_events() {
+                failure = Some(e.into());
+                if let Err(w) = writer.observe(&sim) {
+                    (opts.warn)(&format!("warning: {w}"));
+                }
+                break;
+            }
+        }
+        if let Err(e) = writer.observe(&sim) {
+            failure = Some(e);
+            break;
+        }
+        if sim.step % every == 0 {
+            if let Some(p) = progress.as_mut() {
+                p(sim.step);
+            }
+        }
+        let signal = INTERRUPT.load(Ordering::SeqCst);
+        let stop_here = signal != 0 || stop_at == Some(sim.step);
+        let due = stop_here
+            || (out.checkpoint_every > 0 && sim.step % out.checkpoint_every == 0)
+            || (out.checkpoint_seconds > 0.0 && last_checkpoint.0.elapsed().as_secs_f64() >= out.checkpoint_seconds);
+        if due && sim.step < scene.steps {
+            if let Err(e) = write_checkpoint(&sim, &mut writer, dir, scene_hash) {
+                failure = Some(e);
+                break;
+            }
+            last_checkpoint = (Instant::now(), Some(sim.step));
+        }
+        if stop_here {
+            stopped = Some(if signal != 0 { Stop::Signal(signal) } else { Stop::At(sim.step) });
+            break;
+        }
+        let wall = start.elapsed().as_secs_f64();
+        eta.record(wall, sim.step);
+        if let Some(s) = status.as_mut() {
+            if last_status.elapsed().as_secs_f64() >= opts.status_seconds {
+                s(&status_of(&sim, scene.steps, &eta).to_string());
+                last_status = Instant::now();
+            }
+        }
+        if last_log.elapsed().as_secs_f64() >= LOG_SECONDS {
+            let line = format!("running: {}", status_of(&sim, scene.steps, &eta));
+            if let Err(e) = writer.write_log(&log_text(scene, &sim, &line, wall, resumed_from)) {
+                failure = Some(e);
+                break;
+            }
+            last_log = Instant::now();
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let summary = RunSummary {
+        steps: sim.step,
+        wall_seconds: wall,
+        steps_per_second: if wall > 0.0 { sim.step.saturating_sub(resumed_from) as f64 / wall } else { 0.0 },
+        final_time: sim.time(),
+        particles: sim.world.particles.len(),
+        neighbour_builds: sim.list.builds,
+        complete: failure.is_none() && stopped.is_none(),
+        resumed_from,
+    };
+    let resume_hint = format!("go on with `grains run --resume {}`", dir.display());
+    let last_good = match last_checkpoint.1 {
+        Some(k) => format!("the last checkpoint is at step {k} ({resume_hint})"),
+        None => "no checkpoint was written".to_string(),
+    };
+    let status_line = match (&failure, &stopped) {
+        (Some(e), _) => format!("stopped at step {} of {}: {e}; {last_good}", sim.step, scene.steps),
+        (None, Some(Stop::Signal(s))) => format!(
+            "interrupted by {} at step {} of {}: checkpoint written; {resume_hint}",
+            signal_name(*s),
+            sim.step,
+            scene.steps
+        ),
+        (None, Some(Stop::At(s))) => format!("stopped at step {s} of {} (--stop-at); {resume_hint}", scene.steps),
+        (None, None) => "completed".to_string(),
+    };
+    let finished = writer.finish(&log_text(scene, &sim, &status_line, wall, resumed_from));
+    if let Some(e) = failure {
+        if let Err(f) = finished {
+            (opts.warn)(&format!("warning: {f}"));
+        }
+        return Err(e);
+    }
+    finished?;
+    match stopped {
+        Some(Stop::Signal(signal)) => Err(RunError::Interrupted {
+            signal,
+            message: format!(
+                "interrupted by {} at step {} of {}: a checkpoint is written and every file closed; {resume_hint}",
+                signal_name(signal),
+                sim.step,
+                scene.steps
+            ),
+        }),
+        _ => Ok(summary),
     }
 }
 

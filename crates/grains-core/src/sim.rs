@@ -177,6 +177,125 @@ pub struct Simulation {
     pub removed: Vec<(u64, f64)>,
 }
 
+/// The fields of a [`Simulation`] that change as it runs, besides its particles and pours: what a
+/// checkpoint keeps (the rest is rebuilt from the scene). One list gives the borrowed form that is
+/// written and the owned form that is read, so the two cannot drift apart.
+macro_rules! sim_state {
+    ($($field:ident: $ty:ty),* $(,)?) => {
+        /// A simulation's changing state, borrowed for writing a checkpoint.
+        #[derive(serde::Serialize)]
+        pub struct SimStateRef<'a> {
+            particles: &'a crate::world::Particles,
+            pours: Vec<crate::scene::create::PourSaved>,
+            $($field: &'a $ty,)*
+        }
+
+        /// A simulation's changing state, as read from a checkpoint.
+        #[derive(serde::Deserialize)]
+        pub struct SimState {
+            particles: crate::world::Particles,
+            pours: Vec<crate::scene::create::PourSaved>,
+            $($field: $ty,)*
+        }
+
+        impl Simulation {
+            /// The changing state, for a checkpoint.
+            pub fn state(&self) -> SimStateRef<'_> {
+                SimStateRef {
+                    particles: &self.world.particles,
+                    pours: self.pours.iter().map(|p| p.saved()).collect(),
+                    $($field: &self.$field,)*
+                }
+            }
+
+            /// Put back a checkpoint's state into a simulation made from the same scene; refuses a
+            /// state whose arrays do not fit together (a damaged or foreign checkpoint).
+            pub fn restore(&mut self, s: SimState) -> Result<(), String> {
+                s.check(self.pours.len(), self.outlets.len(), self.world.walls.len())?;
+                self.world.particles = s.particles;
+                for (p, saved) in self.pours.iter_mut().zip(s.pours) {
+                    p.restore(saved);
+                }
+                $(self.$field = s.$field;)*
+                Ok(())
+            }
+        }
+    };
+}
+
+sim_state! {
+    list: NeighbourList,
+    step: u64,
+    forces_ready: bool,
+    moved_far: bool,
+    pair_force: Vec<V3>,
+    pair_torque_j: Vec<V3>,
+    row_force: Vec<V3>,
+    row_torque: Vec<V3>,
+    row_count: Vec<u32>,
+    pair_overlap: Vec<f64>,
+    slots: WallSlots,
+    old_slots: WallSlots,
+    wall_touch: Vec<u32>,
+    wall_overlap: Vec<f64>,
+    wall_now: Vec<WallNow>,
+    wall_built: Vec<crate::wall::Pose>,
+    contacts_before: Vec<u32>,
+    fixed: Vec<(u32, V3)>,
+    next_id: u64,
+    removed: Vec<(u64, f64)>,
+}
+
+impl SimState {
+    /// The checks that keep a restored state from indexing out of bounds.
+    fn check(&self, pours: usize, outlets: usize, walls: usize) -> Result<(), String> {
+        let p = &self.particles;
+        let n = p.id.len();
+        let lens = [
+            p.radius.len(),
+            p.mass.len(),
+            p.inertia.len(),
+            p.inv_mass.len(),
+            p.inv_inertia.len(),
+            p.material.len(),
+            p.position.len(),
+            p.velocity.len(),
+            p.angular_velocity.len(),
+            p.orientation.len(),
+            p.rotation.len(),
+            p.force.len(),
+            p.torque.len(),
+            p.n_contacts.len(),
+            self.row_force.len(),
+            self.row_torque.len(),
+            self.row_count.len(),
+            self.wall_touch.len(),
+            self.wall_overlap.len(),
+            self.contacts_before.len(),
+        ];
+        if lens.iter().any(|&l| l != n) {
+            return Err(format!("the particle arrays differ in length (expected {n} particles)"));
+        }
+        if self.pours.len() != pours || self.removed.len() != outlets {
+            return Err(format!(
+                "it has {} pours and {} outlets, the scene {pours} and {outlets}",
+                self.pours.len(),
+                self.removed.len()
+            ));
+        }
+        if !self.wall_now.is_empty() && self.wall_now.len() != walls {
+            return Err(format!("it has {} walls, the scene {walls}", self.wall_now.len()));
+        }
+        if self.fixed.iter().any(|&(i, _)| i as usize >= n) {
+            return Err("a fixed particle's index is out of range".into());
+        }
+        self.list.check(n).map_err(|e| format!("its neighbour list is damaged: {e}"))?;
+        self.slots.check(n, walls).map_err(|e| format!("its wall contacts are damaged: {e}"))?;
+        self.old_slots.check(n, walls).map_err(|e| format!("its wall contacts are damaged: {e}"))?;
+        Ok(())
+    }
+}
+
 /// A percentage for a message: whole numbers below 10⁴, else three digits and an exponent (an
 /// overlap of 1e300 radii once printed 300 digits; issue 9, B16).
 fn percent(x: f64) -> String {

@@ -8,7 +8,7 @@
 use crate::math::{DQuat, V3};
 
 /// Placement of a local frame in the world: x = rotation · x_local + translation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Pose {
     /// Rotation local → world (unit quaternion).
     pub rotation: DQuat,
@@ -85,7 +85,7 @@ impl Motion {
 }
 
 /// A wall's state at one time: its pose, and its surface velocity field.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WallPose {
     /// Local → world.
     pub pose: Pose,

@@ -13,7 +13,7 @@ use crate::scene::Wall;
 use crate::wall::{Pose, WallPose};
 
 /// A wall at the current time.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WallNow {
     /// Pose and surface velocity.
     pub pose: WallPose,
@@ -60,7 +60,7 @@ pub fn displacement_bound(w: &Wall, a: &Pose, b: &Pose) -> f64 {
 }
 
 /// The slots of the last build (see the module documentation).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct WallSlots {
     /// Per particle, n + 1: its entries are `start[i]..start[i+1]`.
     pub start: Vec<u32>,
@@ -80,6 +80,32 @@ pub struct WallSlots {
 }
 
 impl WallSlots {
+    /// Whether the slots fit `n` particles and `walls` walls (a check on slots read back from a
+    /// checkpoint).
+    pub fn check(&self, n: usize, walls: usize) -> Result<(), String> {
+        if self.start.is_empty() {
+            return Ok(());
+        }
+        let entries = self.wall.len();
+        let ok_start = self.start.len() == n + 1
+            && self.start.windows(2).all(|w| w[0] <= w[1])
+            && self.start[n] as usize == entries;
+        let ok_slot = self.slot.len() == entries + 1 && self.slot.windows(2).all(|w| w[0] <= w[1]);
+        if !ok_start || !ok_slot {
+            return Err("entry starts do not fit".into());
+        }
+        let slots = self.slot[entries] as usize;
+        if self.wall.iter().any(|&w| w as usize >= walls)
+            || self.normal.len() != slots
+            || self.spring.len() != slots
+            || !(self.aux.is_empty() || self.aux.len() == slots)
+            || !(self.load.is_empty() || self.load.len() == slots)
+        {
+            return Err("slot arrays do not fit".into());
+        }
+        Ok(())
+    }
+
     /// Entries for particles at `pos` (m) with radii `rad` (m): the present walls within r + `skin`.
     pub fn build(&mut self, walls: &[Wall], now: &[WallNow], pos: &[V3], rad: &[f64], skin: f64, keep_aux: bool) {
         self.start.clear();

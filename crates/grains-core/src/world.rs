@@ -232,7 +232,7 @@ impl PairTable {
 }
 
 /// Particle state, structure-of-arrays.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     /// Stable id: the particle's number in the order it was made (scene particles first, then each
     /// insertion), kept when others are removed.

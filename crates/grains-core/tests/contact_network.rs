@@ -37,7 +37,7 @@ fn a_settled_column_carries_the_weight_above_each_contact() {
     let dir = tempdir("column");
     let scene = Scene::parse_in(&column(true), "<test>", &dir).unwrap_or_else(|e| panic!("{e}"));
     let mut warn = |_: &str| {};
-    let opts = RunOptions { allow_unstable: false, progress: None, progress_every: 1000, warn: &mut warn };
+    let opts = RunOptions::new(&mut warn);
     run_scene(&scene, &dir.join("run"), opts).unwrap_or_else(|e| panic!("{e}"));
 
     // 20000 / 5000 = 4 frames at multiples below `steps`, plus the end state: 5 entries.
@@ -78,7 +78,7 @@ fn without_the_key_no_network_is_written_and_it_needs_vtp() {
     let dir = tempdir("off");
     let scene = Scene::parse_in(&column(false), "<test>", &dir).unwrap();
     let mut warn = |_: &str| {};
-    let opts = RunOptions { allow_unstable: false, progress: None, progress_every: 1000, warn: &mut warn };
+    let opts = RunOptions::new(&mut warn);
     run_scene(&scene, &dir.join("run"), opts).unwrap();
     assert!(!dir.join("run/contacts.pvd").exists() && !dir.join("run/contacts").exists());
     let bad = column(true).replace("contacts = true", "contacts = true\nvtp = false");
@@ -102,7 +102,7 @@ fn a_contact_sliding_at_the_coulomb_limit_is_flagged() {
     );
     let scene = Scene::parse_in(&text, "<test>", &dir).unwrap_or_else(|e| panic!("{e}"));
     let mut warn = |_: &str| {};
-    let opts = RunOptions { allow_unstable: false, progress: None, progress_every: 1000, warn: &mut warn };
+    let opts = RunOptions::new(&mut warn);
     run_scene(&scene, &dir.join("run"), opts).unwrap_or_else(|e| panic!("{e}"));
     let x = decode_vtk_xml(&std::fs::read(dir.join("run/contacts/contacts_0001.vtp")).unwrap()).unwrap();
     let f = |name: &str| x.array("CellData", name).unwrap().values.to_f64();

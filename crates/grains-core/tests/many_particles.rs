@@ -56,14 +56,7 @@ fn run_with_threads(threads: usize, dir: &Path) {
     assert_eq!(scene.n_particles(), 3000);
     assert_eq!((scene.steps, scene.output.output_frequency), (400, 100));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    pool.install(|| {
-        run_scene(
-            &scene,
-            dir,
-            RunOptions { allow_unstable: false, progress: None, progress_every: 1, warn: &mut |_| {} },
-        )
-        .unwrap()
-    });
+    pool.install(|| run_scene(&scene, dir, RunOptions::new(&mut |_| {})).unwrap());
 }
 
 fn files(dir: &Path) -> Vec<PathBuf> {

@@ -20,12 +20,7 @@ const HEAD: &str = "[simulation]\ntime_step = 1e-5\nsteps = 10000\ngravity = [0,
 fn run_in(dir: &Path, text: &str) -> Scene {
     let scene = Scene::parse_in(text, "<test>", dir).unwrap_or_else(|e| panic!("{e}"));
     let mut warn = |_: &str| {};
-    run_scene(
-        &scene,
-        &dir.join("run"),
-        RunOptions { allow_unstable: false, progress: None, progress_every: 1000, warn: &mut warn },
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    run_scene(&scene, &dir.join("run"), RunOptions::new(&mut warn)).unwrap_or_else(|e| panic!("{e}"));
     scene
 }
 

@@ -1298,17 +1298,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("grains-plot-tutorial-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let mut warn = |_: &str| {};
-        grains_core::run::run_scene(
-            &scene,
-            &dir,
-            grains_core::run::RunOptions {
-                allow_unstable: false,
-                progress: None,
-                progress_every: 1000,
-                warn: &mut warn,
-            },
-        )
-        .unwrap();
+        grains_core::run::run_scene(&scene, &dir, grains_core::run::RunOptions::new(&mut warn)).unwrap();
         let rows = read_stats(&dir.join("stats.csv")).unwrap();
         let r = one_particle_radius(&dir, &rows).expect("one particle, radius from scene.toml");
         assert_eq!(r, 0.01);

@@ -144,7 +144,7 @@ impl ContactLaw {
 }
 
 /// Contact history beyond the tangential spring, kept only when [`ContactLaw::needs_aux`].
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Aux {
     /// EPSD rolling spring torque M_k on i, N·m.
     pub rolling: V3,

@@ -13,8 +13,12 @@ pub fn temp_name(path: &Path) -> PathBuf {
 /// Write `bytes` to `path` through a temporary file and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     let tmp = temp_name(path);
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
+    // A write that fails part-way (a full disk) leaves no temporary file behind.
+    let done = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
+    if done.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    done
 }
 
 /// A file being written under a temporary name; [`AtomicFile::commit`] renames it into place.
@@ -31,6 +35,34 @@ impl AtomicFile {
         let tmp = temp_name(path);
         let f = File::create(&tmp)?;
         Ok(AtomicFile { path: path.to_path_buf(), tmp, writer: Some(BufWriter::with_capacity(1 << 16, f)) })
+    }
+
+    /// Go on writing `path` from its first `len` bytes: the temporary file if there is one (a run
+    /// that was killed), else the finished file (a run that stopped), cut back to `len` bytes.
+    pub fn resume(path: &Path, len: u64) -> io::Result<AtomicFile> {
+        use std::io::Seek;
+        let tmp = temp_name(path);
+        if !tmp.exists() && path.exists() {
+            std::fs::rename(path, &tmp)?;
+        }
+        let mut f = std::fs::OpenOptions::new().write(true).open(&tmp)?;
+        let have = f.metadata()?.len();
+        if have < len {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!("{} has {have} bytes, fewer than the {len} it had at the checkpoint", path.display()),
+            ));
+        }
+        f.set_len(len)?;
+        f.seek(io::SeekFrom::End(0))?;
+        Ok(AtomicFile { path: path.to_path_buf(), tmp, writer: Some(BufWriter::with_capacity(1 << 16, f)) })
+    }
+
+    /// Flush, and give the length of the file so far, bytes.
+    pub fn flushed_len(&mut self) -> io::Result<u64> {
+        let w = self.writer();
+        w.flush()?;
+        Ok(w.get_ref().metadata()?.len())
     }
 
     /// The buffered writer.

@@ -49,6 +49,11 @@ impl Series {
         self.entries.is_empty()
     }
 
+    /// A series of entries already on disk (read back from a checkpoint).
+    fn on_disk(entries: Vec<(f64, String)>) -> Series {
+        Series { needs: vec![0; entries.len()], entries }
+    }
+
     /// The entries whose files are all on disk once `written` files are.
     fn listed(&self, written: usize) -> &[(f64, String)] {
         &self.entries[..self.needs.partition_point(|&n| n <= written)]
@@ -62,17 +67,13 @@ impl FileWriter {
         let written = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
         let count = written.clone();
         let thread = std::thread::spawn(move || {
-            let mut result = Ok(());
+            // The first failure ends the thread: the next send, drain or join reports it.
             for (path, bytes) in rx {
-                if result.is_ok() {
-                    result = write_atomic(&path, &bytes).map_err(io(format!("cannot write {}", path.display())));
-                    if result.is_ok() {
-                        count.fetch_add(1, std::sync::atomic::Ordering::Release);
-                    }
-                }
+                write_atomic(&path, &bytes).map_err(io(format!("cannot write {}", path.display())))?;
+                count.fetch_add(1, std::sync::atomic::Ordering::Release);
                 let _ = give_back.send(bytes);
             }
-            result
+            Ok(())
         });
         FileWriter { jobs: Some(jobs), spare, thread: Some(thread), sent: 0, written }
     }
@@ -95,6 +96,17 @@ impl FileWriter {
         }
     }
 
+    /// Wait until every file sent is on disk (or the thread has failed: then its error).
+    fn drain(&mut self) -> Result<(), RunError> {
+        while self.written() < self.sent {
+            if self.thread.as_ref().is_none_or(|t| t.is_finished()) {
+                return self.join();
+            }
+            std::thread::sleep(std::time::Duration::from_micros(200));
+        }
+        Ok(())
+    }
+
     /// Files on disk so far.
     fn written(&self) -> usize {
         self.written.load(std::sync::atomic::Ordering::Acquire)
@@ -109,6 +121,23 @@ impl FileWriter {
             None => Ok(()),
         }
     }
+}
+
+/// What a checkpoint keeps of the run writer: the series so far, the walls file, and how long the
+/// text files were, so that a resumed run cuts them back and goes on.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WriterSaved {
+    vtk: Vec<(f64, String)>,
+    vtp: Vec<(f64, String)>,
+    walls: Vec<(f64, String)>,
+    contacts: Vec<(f64, String)>,
+    /// m.
+    wall_region: Option<([f64; 3], [f64; 3])>,
+    wall_file: String,
+    /// Bytes of motion_data.txt, stats.csv and walls.csv.
+    motion_len: u64,
+    stats_len: u64,
+    walls_len: u64,
 }
 
 /// Writes a run folder (layout in [`crate::output`]).
@@ -149,16 +178,38 @@ fn io(what: String) -> impl FnOnce(std::io::Error) -> RunError {
     move |e| RunError::io(what, e)
 }
 
-/// Remove frame files a previous run left in the same folder (they would mix with this run's).
-fn remove_stale(dir: &Path, prefix: &str, ext: &str) {
-    if let Ok(rd) = std::fs::read_dir(dir) {
-        for e in rd.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            if name.starts_with(prefix) && name.ends_with(ext) {
-                let _ = std::fs::remove_file(e.path());
-            }
+/// A text file of the run: started with `header`, or gone on with from its first `len` bytes.
+fn text_file(path: &Path, header: &str, len: Option<u64>) -> Result<AtomicFile, RunError> {
+    match len {
+        Some(len) if len > 0 => {
+            AtomicFile::resume(path, len).map_err(io(format!("cannot go on writing {}", path.display())))
+        }
+        _ => {
+            let mut f = AtomicFile::create(path).map_err(io(format!("cannot create {}", path.display())))?;
+            f.write_all(header.as_bytes()).map_err(io(format!("cannot write {}", path.display())))?;
+            Ok(f)
         }
     }
+}
+
+/// Remove the frame files (`ext`) in `dir/sub` that no series entry in `keep` names (a resumed run
+/// writes them again).
+fn remove_unlisted(dir: &Path, sub: &str, ext: &str, keep: &std::collections::HashSet<String>) {
+    for e in std::fs::read_dir(dir.join(sub)).into_iter().flatten().flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let listed = keep.contains(&format!("{sub}/{name}")) || keep.contains(&name);
+        if name.ends_with(ext) && !listed && e.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
+/// Flush a text file's buffer and give its length so far, bytes (0 when the file is not written).
+fn flush_text(f: &mut Option<AtomicFile>, buf: &mut Vec<u8>, name: &str) -> Result<u64, RunError> {
+    let Some(f) = f.as_mut() else { return Ok(0) };
+    f.write_all(buf).map_err(io(format!("cannot write {name}")))?;
+    buf.clear();
+    f.flushed_len().map_err(io(format!("cannot write {name}")))
 }
 
 impl RunWriter {
@@ -178,11 +229,38 @@ impl RunWriter {
         }
         write_atomic(&dir.join("scene.toml"), text.as_bytes())
             .map_err(io(format!("cannot write into the output folder {d}")))?;
+        RunWriter::open(dir, scene, None)
+    }
+
+    /// Go on writing the run folder `dir` of `scene` from a checkpoint's writer state (`None`: from
+    /// the start): frames after it are removed, the series and text files cut back to it.
+    pub fn resume(dir: &Path, scene: &Scene, saved: Option<WriterSaved>) -> Result<RunWriter, RunError> {
+        let saved = saved.unwrap_or_default();
+        let keep: std::collections::HashSet<String> = [&saved.vtk, &saved.vtp, &saved.walls, &saved.contacts]
+            .into_iter()
+            .flatten()
+            .map(|(_, name)| name.clone())
+            .collect();
+        for (sub, ext) in [("output", ".vtk"), ("particles", ".vtp"), ("walls", ".vtp"), ("contacts", ".vtp")] {
+            remove_unlisted(dir, sub, ext, &keep);
+        }
+        let mut w = RunWriter::open(dir, scene, Some(&saved))?;
+        w.vtk_entries = Series::on_disk(saved.vtk);
+        w.vtp_entries = Series::on_disk(saved.vtp);
+        w.wall_entries = Series::on_disk(saved.walls);
+        w.contact_entries = Series::on_disk(saved.contacts);
+        w.wall_region = saved.wall_region;
+        w.wall_file = saved.wall_file;
+        w.write_series()?;
+        Ok(w)
+    }
+
+    /// The writer of an existing run folder; text files go on from `saved`'s lengths, or start anew.
+    fn open(dir: &Path, scene: &Scene, saved: Option<&WriterSaved>) -> Result<RunWriter, RunError> {
         let s = scene.output.clone();
         if s.vtk {
             let o = dir.join("output");
             std::fs::create_dir_all(&o).map_err(io(format!("cannot create {}", o.display())))?;
-            remove_stale(&o, "ptcl_", ".vtk");
         }
         if s.vtp {
             for sub in ["particles", "walls", "contacts"] {
@@ -191,33 +269,26 @@ impl RunWriter {
                 }
                 let o = dir.join(sub);
                 std::fs::create_dir_all(&o).map_err(io(format!("cannot create {}", o.display())))?;
-                remove_stale(&o, sub, ".vtp");
             }
         }
         // Pours make more particles later: then every row names its particle.
         let n = if scene.pours.is_empty() { scene.n_particles() } else { usize::MAX };
         let motion = if s.motion {
-            let path = dir.join("motion_data.txt");
-            let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
-            f.write_all(motion::header(n, s.motion_velocities).as_bytes())
-                .map_err(io(format!("cannot write {}", path.display())))?;
-            Some(f)
+            Some(text_file(
+                &dir.join("motion_data.txt"),
+                &motion::header(n, s.motion_velocities),
+                saved.map(|w| w.motion_len),
+            )?)
         } else {
             None
         };
         let stats = if s.stats {
-            let path = dir.join("stats.csv");
-            let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
-            f.write_all(STATS_HEADER.as_bytes()).map_err(io(format!("cannot write {}", path.display())))?;
-            Some(f)
+            Some(text_file(&dir.join("stats.csv"), STATS_HEADER, saved.map(|w| w.stats_len))?)
         } else {
             None
         };
         let walls_csv = if s.stats && !scene.walls.is_empty() {
-            let path = dir.join("walls.csv");
-            let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
-            f.write_all(walls_header(scene).as_bytes()).map_err(io(format!("cannot write {}", path.display())))?;
-            Some(f)
+            Some(text_file(&dir.join("walls.csv"), &walls_header(scene), saved.map(|w| w.walls_len))?)
         } else {
             None
         };
@@ -430,24 +501,58 @@ impl RunWriter {
         Ok(())
     }
 
-    /// Close every file (renaming it into place) and write `run.log`.
-    pub fn finish(mut self, log: &str) -> Result<(), RunError> {
-        self.files.join()?;
-        if let Some(mut f) = self.motion.take() {
-            f.write_all(&self.text).map_err(io("cannot write motion_data.txt".into()))?;
-            f.commit().map_err(io("cannot write motion_data.txt".into()))?;
-        }
-        if let Some(mut f) = self.walls_csv.take() {
-            f.write_all(&self.walls_text).map_err(io("cannot write walls.csv".into()))?;
-            f.commit().map_err(io("cannot write walls.csv".into()))?;
-        }
-        if let Some(mut f) = self.stats.take() {
-            f.write_all(&self.stats_text).map_err(io("cannot write stats.csv".into()))?;
-            f.commit().map_err(io("cannot write stats.csv".into()))?;
-        }
+    /// Bring every file up to the current step (frames on disk, text files flushed, series
+    /// rewritten) and give what a checkpoint keeps of the writer.
+    pub fn save(&mut self) -> Result<WriterSaved, RunError> {
+        self.files.drain()?;
+        let motion_len = flush_text(&mut self.motion, &mut self.text, "motion_data.txt")?;
+        let stats_len = flush_text(&mut self.stats, &mut self.stats_text, "stats.csv")?;
+        let walls_len = flush_text(&mut self.walls_csv, &mut self.walls_text, "walls.csv")?;
         self.write_series()?;
+        self.series_written = Some(std::time::Instant::now());
+        Ok(WriterSaved {
+            vtk: self.vtk_entries.entries.clone(),
+            vtp: self.vtp_entries.entries.clone(),
+            walls: self.wall_entries.entries.clone(),
+            contacts: self.contact_entries.entries.clone(),
+            wall_region: self.wall_region,
+            wall_file: self.wall_file.clone(),
+            motion_len,
+            stats_len,
+            walls_len,
+        })
+    }
+
+    /// Write `run.log` now (a run keeps it current as it goes).
+    pub fn write_log(&self, log: &str) -> Result<(), RunError> {
         let path = self.dir.join("run.log");
         write_atomic(&path, log.as_bytes()).map_err(io(format!("cannot write {}", path.display())))
+    }
+
+    /// Close every file (renaming it into place) and write `run.log`. Each step is tried even when
+    /// one before it failed, so a run that stops on a write error still leaves what it can, and no
+    /// temporary file; the first error is returned.
+    pub fn finish(mut self, log: &str) -> Result<(), RunError> {
+        let mut first: Result<(), RunError> = self.files.join();
+        let mut keep = |r: Result<(), RunError>| {
+            if first.is_ok() {
+                first = r;
+            }
+        };
+        let texts = [
+            (self.motion.take(), std::mem::take(&mut self.text), "motion_data.txt"),
+            (self.walls_csv.take(), std::mem::take(&mut self.walls_text), "walls.csv"),
+            (self.stats.take(), std::mem::take(&mut self.stats_text), "stats.csv"),
+        ];
+        for (f, text, name) in texts {
+            if let Some(mut f) = f {
+                let done = f.write_all(&text).and_then(|_| f.commit());
+                keep(done.map_err(io(format!("cannot write {name}"))));
+            }
+        }
+        keep(self.write_series());
+        keep(self.write_log(log));
+        first
     }
 }
 

@@ -23,6 +23,10 @@ pub(crate) const HELP: &str = r#"[output]                every series also gets 
                                  (m) and sliding flag (default false; needs vtp).
   stats                 –        write stats.csv (default true).
   stats_every           steps    steps between stats.csv rows (default 10).
+  checkpoint_every      steps    steps between checkpoints in checkpoints/ (default 0: by wall time
+                                 only); `grains run --resume DIR` continues from the newest.
+  checkpoint_minutes    min      wall-clock minutes between checkpoints (default 30; 0: none by
+                                 time). The last two are kept; an interrupted run writes one too.
 
 [camera]                for `grains render` (default: framed automatically).
   position*             m        eye.
@@ -55,6 +59,10 @@ pub(crate) struct OutputSpec {
     stats: Option<bool>,
     #[serde(default)]
     stats_every: Option<u64>,
+    #[serde(default)]
+    checkpoint_every: Option<u64>,
+    #[serde(default)]
+    checkpoint_minutes: Option<f64>,
 }
 
 /// The `[camera]` table as written.
@@ -92,6 +100,10 @@ pub struct OutputSettings {
     pub stats: bool,
     /// Steps between rows of `stats.csv`.
     pub stats_every: u64,
+    /// Steps between checkpoints (0: none by step count).
+    pub checkpoint_every: u64,
+    /// Wall-clock time between checkpoints, s (0: none by time).
+    pub checkpoint_seconds: f64,
 }
 
 /// A pinhole camera for the renderer.
@@ -133,7 +145,17 @@ pub(crate) fn check_output(ctx: &Ctx, o: &OutputSpec, n_particles: usize) -> Res
             "contacts = true needs vtp = true (the contact network is written beside the .vtp frames)",
         ));
     }
+    let checkpoint_minutes = o.checkpoint_minutes.unwrap_or(30.0);
+    // A week of minutes is the most any machine holds a run between checkpoints.
+    if !(0.0..=10080.0).contains(&checkpoint_minutes) {
+        return Err(ctx.err(
+            &[out, K("checkpoint_minutes")],
+            format!("checkpoint_minutes must be between 0 (none by time) and 10080 (a week), got {checkpoint_minutes}"),
+        ));
+    }
     Ok(OutputSettings {
+        checkpoint_every: o.checkpoint_every.unwrap_or(0),
+        checkpoint_seconds: checkpoint_minutes * 60.0,
         output_frequency,
         contacts,
         motion: o.motion.unwrap_or(true),

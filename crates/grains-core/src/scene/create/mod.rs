@@ -14,7 +14,7 @@ pub mod region;
 pub mod sizes;
 
 pub use outlet::Outlet;
-pub use pour::{Pour, PourRate, PourState, PourStop};
+pub use pour::{Pour, PourRate, PourSaved, PourState, PourStop};
 pub use region::{wall_gap, Region};
 pub use sizes::{SizeDist, SizeStats};
 

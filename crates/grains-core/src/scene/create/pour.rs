@@ -471,3 +471,40 @@ mod tests {
         assert!(t0.elapsed().as_secs_f64() < 30.0, "{:?}", t0.elapsed());
     }
 }
+
+/// What a checkpoint keeps of a pour's runtime state (the pour itself comes from the scene).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct PourSaved {
+    rng: SplitMix64,
+    radius_rng: SplitMix64,
+    pending: VecDeque<f64>,
+    inserted: u64,
+    /// kg.
+    inserted_mass: f64,
+    /// m.
+    radii: Vec<f64>,
+}
+
+impl PourState {
+    /// The state to keep in a checkpoint.
+    pub fn saved(&self) -> PourSaved {
+        PourSaved {
+            rng: self.rng.clone(),
+            radius_rng: self.radius_rng.clone(),
+            pending: self.pending.clone(),
+            inserted: self.inserted,
+            inserted_mass: self.inserted_mass,
+            radii: self.radii.clone(),
+        }
+    }
+
+    /// Put back the state of a checkpoint.
+    pub fn restore(&mut self, s: PourSaved) {
+        self.rng = s.rng;
+        self.radius_rng = s.radius_rng;
+        self.pending = s.pending;
+        self.inserted = s.inserted;
+        self.inserted_mass = s.inserted_mass;
+        self.radii = s.radii;
+    }
+}

@@ -1,0 +1,191 @@
+//! Checkpoints: the whole changing state of a run, so that `grains run --resume DIR` continues it
+//! bit-identically.
+//!
+//! A checkpoint file is our own fixed header, then a postcard (serde) payload:
+//!
+//! | bytes  | what                                                                  |
+//! |--------|-----------------------------------------------------------------------|
+//! | 0..8   | magic `GRAINSCK`                                                      |
+//! | 8..12  | format version, u32 little-endian ([`FORMAT_VERSION`])                |
+//! | 12..20 | step of the state, u64                                                |
+//! | 20..28 | FNV-1a hash of the run folder's `scene.toml` bytes, u64               |
+//! | 28..36 | payload length, u64                                                   |
+//! | 36..40 | CRC-32 of the payload, u32                                            |
+//! | 40..   | payload: grains version, the simulation's state, the run writer's     |
+//!
+//! Files are `checkpoints/checkpoint_<step>.ckpt`, written to a temporary name, synced and
+//! renamed; the newest two are kept.
+
+use crate::output::run_dir::WriterSaved;
+use crate::sim::{SimState, SimStateRef, Simulation};
+use std::path::{Path, PathBuf};
+
+/// The first bytes of every checkpoint.
+pub const MAGIC: &[u8; 8] = b"GRAINSCK";
+/// Version of the layout; a checkpoint of another version is refused.
+pub const FORMAT_VERSION: u32 = 1;
+/// Size of the fixed header, bytes.
+pub const HEADER_LEN: usize = 40;
+/// The folder of a run's checkpoints.
+pub const DIR: &str = "checkpoints";
+/// How many checkpoints are kept.
+pub const KEEP: usize = 2;
+
+/// Why a checkpoint cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct CheckpointError(pub String);
+
+/// A checkpoint whose header and checksum are good; its payload is read by [`Checkpoint::restore`].
+#[derive(Debug, Clone)]
+pub struct Checkpoint {
+    /// Step of the state.
+    pub step: u64,
+    /// Hash of the `scene.toml` it was written for ([`scene_hash`]).
+    pub scene_hash: u64,
+    payload: Vec<u8>,
+}
+
+/// FNV-1a, 64 bit, of `bytes` (a fingerprint of the scene file; not for security).
+pub fn scene_hash(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+/// The bytes of a checkpoint of `sim` and the writer state `writer`, for scene hash `scene`.
+pub fn encode(sim: &Simulation, writer: &WriterSaved, scene: u64) -> Result<Vec<u8>, CheckpointError> {
+    let state: (&str, SimStateRef, &WriterSaved) = (crate::VERSION, sim.state(), writer);
+    let payload = postcard::to_stdvec(&state).map_err(|e| CheckpointError(format!("cannot encode the state: {e}")))?;
+    let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&sim.step.to_le_bytes());
+    out.extend_from_slice(&scene.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+    out.extend_from_slice(&payload);
+    Ok(out)
+}
+
+fn le_u64(b: &[u8]) -> u64 {
+    let mut a = [0u8; 8];
+    a.copy_from_slice(&b[..8]);
+    u64::from_le_bytes(a)
+}
+
+fn le_u32(b: &[u8]) -> u32 {
+    let mut a = [0u8; 4];
+    a.copy_from_slice(&b[..4]);
+    u32::from_le_bytes(a)
+}
+
+/// Check a checkpoint's header, length and checksum.
+pub fn decode(bytes: &[u8]) -> Result<Checkpoint, CheckpointError> {
+    let bad = |why: String| Err(CheckpointError(why));
+    if bytes.len() < HEADER_LEN {
+        return bad(format!("it is {} bytes long, shorter than the {HEADER_LEN}-byte header", bytes.len()));
+    }
+    if &bytes[..8] != MAGIC {
+        return bad("it does not start with GRAINSCK: not a grains checkpoint".into());
+    }
+    let version = le_u32(&bytes[8..]);
+    if version != FORMAT_VERSION {
+        return bad(format!("it has format version {version}; this grains reads version {FORMAT_VERSION}"));
+    }
+    let len = le_u64(&bytes[28..]);
+    let have = (bytes.len() - HEADER_LEN) as u64;
+    if len != have {
+        return bad(format!("it is truncated or padded: the header says {len} payload bytes, the file has {have}"));
+    }
+    let payload = &bytes[HEADER_LEN..];
+    if crc32fast::hash(payload) != le_u32(&bytes[36..]) {
+        return bad("its checksum does not match: the file is damaged".into());
+    }
+    Ok(Checkpoint { step: le_u64(&bytes[12..]), scene_hash: le_u64(&bytes[20..]), payload: payload.to_vec() })
+}
+
+impl Checkpoint {
+    /// Put the checkpoint's state into `sim` (made from the run's scene at step 0), giving the run
+    /// writer's state.
+    pub fn restore(self, sim: &mut Simulation) -> Result<WriterSaved, CheckpointError> {
+        let (_version, state, writer): (String, SimState, WriterSaved) = postcard::from_bytes(&self.payload)
+            .map_err(|e| CheckpointError(format!("its state cannot be read ({e}): the file is damaged")))?;
+        sim.restore(state).map_err(|e| CheckpointError(format!("it does not fit the scene: {e}")))?;
+        if sim.step != self.step {
+            return Err(CheckpointError(format!("its state is at step {}, its header says {}", sim.step, self.step)));
+        }
+        Ok(writer)
+    }
+}
+
+/// The checkpoint file of `step` in run folder `dir`.
+pub fn path_of(dir: &Path, step: u64) -> PathBuf {
+    dir.join(DIR).join(format!("checkpoint_{step:012}.ckpt"))
+}
+
+/// The checkpoints in run folder `dir`, newest (highest step) first.
+pub fn list(dir: &Path) -> Vec<(u64, PathBuf)> {
+    let mut found: Vec<(u64, PathBuf)> = std::fs::read_dir(dir.join(DIR))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().into_string().ok()?;
+            let step = name.strip_prefix("checkpoint_")?.strip_suffix(".ckpt")?.parse().ok()?;
+            Some((step, e.path()))
+        })
+        .collect();
+    found.sort_by_key(|f| std::cmp::Reverse(f.0));
+    found
+}
+
+/// Write `bytes` as the checkpoint of `step` in `dir` (temporary name, sync, rename), then remove
+/// all but the newest [`KEEP`].
+pub fn write(dir: &Path, step: u64, bytes: &[u8]) -> std::io::Result<PathBuf> {
+    use std::io::Write;
+    let path = path_of(dir, step);
+    std::fs::create_dir_all(dir.join(DIR))?;
+    let tmp = crate::output::atomic::temp_name(&path);
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        let written = f.write_all(bytes).and_then(|_| f.sync_all());
+        if let Err(e) = written {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(e);
+        }
+    }
+    std::fs::rename(&tmp, &path)?;
+    for (_, old) in list(dir).into_iter().skip(KEEP) {
+        let _ = std::fs::remove_file(old);
+    }
+    Ok(path)
+}
+
+/// The newest checkpoint of `dir` that reads back and that `accept` takes (it restores it), with a
+/// warning for each newer one that does not: a damaged newest checkpoint falls back to the one
+/// before it.
+pub fn newest_usable<T>(
+    dir: &Path,
+    scene: u64,
+    warn: &mut dyn FnMut(&str),
+    mut accept: impl FnMut(Checkpoint) -> Result<T, CheckpointError>,
+) -> Option<(u64, T)> {
+    for (_, path) in list(dir) {
+        let read = std::fs::read(&path).map_err(|e| CheckpointError(format!("cannot read it: {e}")));
+        let used = read.and_then(|b| decode(&b)).and_then(|c| {
+            if c.scene_hash != scene {
+                return Err(CheckpointError(
+                    "it was written for another scene.toml (the scene was edited since)".into(),
+                ));
+            }
+            let step = c.step;
+            accept(c).map(|t| (step, t))
+        });
+        match used {
+            Ok(t) => return Some(t),
+            Err(e) => {
+                warn(&format!("warning: checkpoint {} is not usable: {e}; trying the one before", path.display()))
+            }
+        }
+    }
+    None
+}
