@@ -52,7 +52,7 @@ pub fn check_time_step(scene: &Scene, allow_unstable: bool, warn: &mut dyn FnMut
         let msg = format!(
             "{}: key `simulation.time_step`: Δt = {dt:e} s exceeds the stability limit {:.4e} s of the \
              stiffest, lightest contact (2/ω₀·(√(1+ζ²)−ζ)); use Δt ≤ {suggest:e} s ({why}), or pass --allow-unstable",
-            scene.source_name,
+            scene.key_position(&["simulation", "time_step"]),
             floor_digits(lim.stability, 5)
         );
         if !allow_unstable {

@@ -26,6 +26,23 @@ pub enum PostError {
 }
 
 impl PostError {
+    /// The exit status `grains` gives for this error (README, "Exit status"): 2 for bad input (a
+    /// missing or invalid run folder, a bad option value, a file that cannot be understood), 1 for
+    /// anything else (an external program failing, an I/O error while working).
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            PostError::Missing { .. } | PostError::Format { .. } | PostError::Usage(_) | PostError::Scene(_) => 2,
+            // An input file of the run that is gone or not text: the folder the user gave is bad.
+            PostError::Io { what, source }
+                if what.starts_with("reading ")
+                    && matches!(source.kind(), std::io::ErrorKind::NotFound | std::io::ErrorKind::InvalidData) =>
+            {
+                2
+            }
+            PostError::Io { .. } | PostError::External(_) => 1,
+        }
+    }
+
     /// An I/O error with what was being done.
     pub fn io(what: impl Into<String>, source: std::io::Error) -> PostError {
         PostError::Io { what: what.into(), source }

@@ -19,15 +19,21 @@ fn key_at(text: &str, offset: usize) -> String {
     let line_start = text[..offset].rfind('\n').map(|i| i + 1).unwrap_or(0);
     let line_end = text[offset..].find('\n').map(|i| offset + i).unwrap_or(text.len());
     let line = &text[line_start..line_end];
+    let header = |l: &str| {
+        // `[table]  # comment` → `table`.
+        let l = l.trim();
+        let l = l.find(']').map(|i| &l[..i]).unwrap_or(l);
+        l.trim_matches(|c| c == '[' || c == ']').trim().to_string()
+    };
     if line.trim_start().starts_with('[') {
-        return line.trim().trim_matches(|c| c == '[' || c == ']').trim().to_string();
+        return header(line);
     }
     let key = line.split('=').next().filter(|_| line.contains('=')).map(|k| k.trim().to_string());
     let mut table = String::new();
     for l in text[..line_start].lines().rev() {
         let t = l.trim();
         if t.starts_with('[') {
-            table = t.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            table = header(t);
             break;
         }
     }
@@ -39,18 +45,169 @@ fn key_at(text: &str, offset: usize) -> String {
 }
 
 pub(crate) fn serde_error(text: &str, name: &str, e: &toml::de::Error) -> SceneError {
-    let (line, column, key) = match e.span() {
+    let raw = e.message().trim().to_string();
+    let (line, column, mut key) = match e.span() {
         Some(span) => {
-            let (l, c) = line_col(text, span.start);
-            (Some(l), Some(c), key_at(text, span.start))
+            // An array left open is found only where the next line fails: point at the line that
+            // opened it instead.
+            let at = if raw.contains("invalid array") { open_array_before(text, span.start) } else { span.start };
+            let (l, c) = line_col(text, at);
+            (Some(l), Some(c), key_at(text, at))
         }
         None => (None, None, String::new()),
     };
-    let mut message = e.message().trim().to_string();
-    if message.starts_with("missing field") {
-        message.push_str(" (see `grains help scene` for every key)");
-    }
+    let message = plain_words(&raw, &mut key);
     SceneError { file: name.to_string(), line, column, key, message }
+}
+
+/// The start of the last `key = [` line before `offset` whose brackets do not close on it (comments
+/// left out), or `offset` when there is none.
+fn open_array_before(text: &str, offset: usize) -> usize {
+    let offset = offset.min(text.len());
+    let mut start = 0;
+    let mut found = offset;
+    for line in text[..offset].split_inclusive('\n') {
+        let code = line.split('#').next().unwrap_or("");
+        let opens = code.matches('[').count();
+        let closes = code.matches(']').count();
+        if code.contains('=') && opens > closes {
+            found = start + line.find('[').unwrap_or(0);
+        }
+        start += line.len();
+    }
+    found
+}
+
+/// What serde's type names mean to someone writing a scene.
+fn wanted(expected: &str) -> String {
+    let e = expected.trim();
+    match e {
+        "u8" | "u16" | "u32" | "u64" | "u128" | "usize" => "a whole number ≥ 0 (no decimal point or exponent)".into(),
+        "i8" | "i16" | "i32" | "i64" | "i128" | "isize" => "a whole number (no decimal point or exponent)".into(),
+        "f32" | "f64" => "a number".into(),
+        "a boolean" => "true or false".into(),
+        "a string" | "a borrowed string" => "a string in quotes, e.g. \"steel\"".into(),
+        "a sequence" => "an array [ ... ]".into(),
+        "a map" => "a table".into(),
+        _ if e.starts_with("an array of length ") => {
+            let n = e.trim_start_matches("an array of length ");
+            if n == "3" {
+                "three numbers [x, y, z]".into()
+            } else {
+                format!("an array of {n} values")
+            }
+        }
+        _ if e.starts_with("struct ") || e.starts_with("a map") => "a table".into(),
+        _ => e.trim_start_matches("a ").to_string(),
+    }
+}
+
+/// serde's name for a value it got, in plain words.
+fn got(unexpected: &str) -> String {
+    let u = unexpected.trim();
+    let inner = |s: &str| s.split('`').nth(1).map(str::to_string);
+    if let Some(rest) = u.strip_prefix("floating point") {
+        return format!("the number {}", inner(rest).unwrap_or_default());
+    }
+    if let Some(rest) = u.strip_prefix("integer") {
+        return format!("the whole number {}", inner(rest).unwrap_or_default());
+    }
+    if let Some(rest) = u.strip_prefix("boolean") {
+        return inner(rest).unwrap_or_else(|| "true or false".into());
+    }
+    if let Some(rest) = u.strip_prefix("string ") {
+        return format!("the string {rest}");
+    }
+    match u {
+        "sequence" => "an array".into(),
+        "map" => "a table".into(),
+        "unit value" => "nothing".into(),
+        other => other.to_string(),
+    }
+}
+
+/// Rewrite a serde or toml message in plain words (issue 9: "expected u64" for `steps = 3e4`),
+/// completing `key` with the missing or unknown field where the message names one.
+pub(crate) fn plain_words(raw: &str, key: &mut String) -> String {
+    let ticked = |s: &str| s.split('`').nth(1).unwrap_or("").to_string();
+    if let Some(rest) = raw.strip_prefix("missing field ") {
+        let field = ticked(rest);
+        *key = if key.is_empty() { field.clone() } else { format!("{key}.{field}") };
+        return format!("the required key `{field}` is missing (see `grains help scene` for every key)");
+    }
+    if let Some(rest) = raw.strip_prefix("unknown field ") {
+        let field = ticked(rest);
+        if !key.ends_with(&field) {
+            *key = if key.is_empty() { field.clone() } else { format!("{key}.{field}") };
+        }
+        let allowed: Vec<String> = match rest.split_once("expected one of ") {
+            Some((_, list)) => list.split(',').map(|s| s.trim().trim_matches('`').to_string()).collect(),
+            None => match rest.split_once("expected ") {
+                Some((_, one)) => vec![one.trim().trim_matches('`').to_string()],
+                None => Vec::new(),
+            },
+        };
+        return if allowed.is_empty() {
+            format!("unknown key `{field}`: this table takes no keys")
+        } else {
+            format!("unknown key `{field}`; allowed: {} (see `grains help scene`)", allowed.join(", "))
+        };
+    }
+    if let Some(rest) = raw.strip_prefix("unknown variant ") {
+        let v = ticked(rest);
+        let allowed: Vec<String> = rest
+            .split_once("expected one of ")
+            .or_else(|| rest.split_once("expected "))
+            .map(|(_, l)| l.split(',').map(|s| s.trim().trim_matches('`').to_string()).collect())
+            .unwrap_or_default();
+        return format!("unknown value `{v}`; allowed: {}", allowed.join(", "));
+    }
+    if let Some(rest) = raw.strip_prefix("invalid length ") {
+        if let Some((n, exp)) = rest.split_once(", expected ") {
+            return format!("this key wants {}, got {} value{}", wanted(exp), n, if n == "1" { "" } else { "s" });
+        }
+    }
+    for prefix in ["invalid type: ", "invalid value: "] {
+        if let Some(rest) = raw.strip_prefix(prefix) {
+            if let Some((g, exp)) = rest.rsplit_once(", expected ") {
+                let want = wanted(exp);
+                let mut m = format!("this key wants {want}, got {}", got(g));
+                let whole = want.starts_with("a whole number");
+                if whole && g.starts_with("floating point") {
+                    // `steps = 3e4`: a float with a whole value; suggest it written as an integer.
+                    if let Ok(x) = ticked(g).parse::<f64>() {
+                        if x.fract() == 0.0 && x.abs() < 9.0e15 {
+                            m.push_str(&format!(" (write {} without a decimal point or exponent)", x as i64));
+                        }
+                    }
+                } else if whole && g.starts_with("integer") && ticked(g).starts_with('-') {
+                    m.push_str(" (it must not be negative)");
+                }
+                return m;
+            }
+        }
+    }
+    if raw.starts_with("data did not match any variant") {
+        return "this value has none of the forms the key accepts (see `grains help scene`)".into();
+    }
+    // toml's own syntax messages are plain already; keep them on one line.
+    let mut m = raw.split('\n').map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ");
+    if m.is_empty() {
+        m = "the file is not valid TOML".into();
+    }
+    if !m.starts_with("invalid") && !m.contains("TOML") {
+        m = format!("TOML syntax error: {m}");
+    } else if !m.contains("TOML") {
+        m = format!("TOML: {m}");
+    }
+    m
+}
+
+/// "`what` = v is outside [lo, hi] unit, the range grains accepts", with the numbers as written.
+pub(crate) fn range_message(what: &str, v: f64, lo: f64, hi: f64, unit: &str) -> String {
+    let u = if unit.is_empty() || unit == "–" { String::new() } else { format!(" {unit}") };
+    let show = |x: f64| if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-3) { format!("{x:e}") } else { format!("{x}") };
+    format!("{what} = {}{u} is outside [{}, {}]{u}, the range grains accepts", show(v), show(lo), show(hi))
 }
 
 /// One step of a key path inside the document.
@@ -172,6 +329,31 @@ impl Ctx<'_> {
         } else {
             Err(self.err(path, format!("{what} {v:e} {unit} is above {max:e} {unit}, the range grains accepts")))
         }
+    }
+
+    /// `v` finite and in [`lo`, `hi`] (in `unit`): the range in which every product the engine forms
+    /// from it stays finite (issue 9, B13).
+    pub(crate) fn in_range(
+        &self,
+        path: &[Seg],
+        v: f64,
+        lo: f64,
+        hi: f64,
+        what: &str,
+        unit: &str,
+    ) -> Result<f64, SceneError> {
+        if v.is_finite() && v >= lo && v <= hi {
+            Ok(v)
+        } else {
+            Err(self.err(path, range_message(what, v, lo, hi, unit)))
+        }
+    }
+
+    /// A particle radius: > 0 and in [MIN_RADIUS, MAX_RADIUS], m.
+    pub(crate) fn radius(&self, path: &[Seg], v: f64) -> Result<f64, SceneError> {
+        use super::particles::{MAX_RADIUS, MIN_RADIUS};
+        let v = self.positive(path, v, "radius")?;
+        self.in_range(path, v, MIN_RADIUS, MAX_RADIUS, "radius", "m")
     }
 
     pub(crate) fn finite3(&self, path: &[Seg], v: [f64; 3], what: &str) -> Result<[f64; 3], SceneError> {

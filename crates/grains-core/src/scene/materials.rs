@@ -3,6 +3,9 @@
 use super::locate::{Ctx, Seg};
 use super::SceneError;
 use crate::contact::{CohesionModel, ContactLaw, NormalModel, TangentialModel};
+use super::particles::{
+    DENSITY_RANGE, MAX_ADHESION, MAX_COEFFICIENT, MAX_ENERGY_DENSITY, MAX_MODULUS, MAX_STIFFNESS,
+};
 use serde::Deserialize;
 
 /// `grains help scene`: these tables' keys.
@@ -164,8 +167,10 @@ pub(crate) fn check_materials(
         if materials.iter().any(|x| x.name == m.name) {
             return Err(ctx.err(&p("name"), format!("material name `{}` is used twice", m.name)));
         }
-        let k_n =
-            m.normal_stiffness.map(|v| ctx.positive(&p("normal_stiffness"), v, "normal_stiffness")).transpose()?;
+        let k_n = m
+            .normal_stiffness
+            .map(|v| ctx.positive_at_most(&p("normal_stiffness"), v, MAX_STIFFNESS, "normal_stiffness", "N/m"))
+            .transpose()?;
         if law.normal == NormalModel::Linear && k_n.is_none() {
             return Err(ctx.err(
                 &[K("material"), I(i)],
@@ -177,11 +182,22 @@ pub(crate) fn check_materials(
             ));
         }
         let k_t = match m.tangential_stiffness {
-            Some(v) => Some(ctx.non_negative(&p("tangential_stiffness"), v, "tangential_stiffness")?),
+            Some(v) => {
+                Some(ctx.in_range(&p("tangential_stiffness"), v, 0.0, MAX_STIFFNESS, "tangential_stiffness", "N/m")?)
+            }
             None => k_n,
         };
         let youngs = match m.youngs_modulus {
-            Some(e) if e > 0.0 && !e.is_nan() => Some(e),
+            Some(e) if e > 0.0 && (e <= MAX_MODULUS || e == f64::INFINITY) => Some(e),
+            Some(e) if e > MAX_MODULUS && e.is_finite() => {
+                return Err(ctx.err(
+                    &p("youngs_modulus"),
+                    format!(
+                        "youngs_modulus = {e:e} Pa is above {MAX_MODULUS:e} Pa, the range grains accepts \
+                         (write inf for a rigid material)"
+                    ),
+                ))
+            }
             Some(e) => {
                 return Err(
                     ctx.err(&p("youngs_modulus"), format!("youngs_modulus must be > 0 (Pa; inf for rigid), got {e}"))
@@ -211,31 +227,33 @@ pub(crate) fn check_materials(
                 ),
             ));
         }
-        let work_of_adhesion =
-            ctx.non_negative(&p("work_of_adhesion"), m.work_of_adhesion.unwrap_or(0.0), "work_of_adhesion")?;
+        let work_of_adhesion = ctx.in_range(
+            &p("work_of_adhesion"),
+            m.work_of_adhesion.unwrap_or(0.0),
+            0.0,
+            MAX_ADHESION,
+            "work_of_adhesion",
+            "J/m²",
+        )?;
+        let coefficient = |k: &'static str, v: f64| ctx.in_range(&p(k), v, 0.0, MAX_COEFFICIENT, k, "");
         materials.push(Material {
             name: m.name.clone(),
-            density: ctx.positive(&p("density"), m.density, "density")?,
+            density: ctx.in_range(&p("density"), m.density, DENSITY_RANGE.0, DENSITY_RANGE.1, "density", "kg/m³")?,
             normal_stiffness: k_n,
             tangential_stiffness: k_t,
             youngs_modulus: youngs,
             poisson_ratio: nu,
             restitution: restitution(ctx, &p("restitution"), m.restitution)?,
-            sliding_friction: ctx.non_negative(&p("sliding_friction"), m.sliding_friction, "sliding_friction")?,
-            rolling_friction: ctx.non_negative(
-                &p("rolling_friction"),
-                m.rolling_friction.unwrap_or(0.0),
-                "rolling_friction",
-            )?,
-            rolling_damping: ctx.non_negative(
-                &p("rolling_damping"),
-                m.rolling_damping.unwrap_or(0.3),
-                "rolling_damping",
-            )?,
-            cohesion_energy_density: ctx.non_negative(
+            sliding_friction: coefficient("sliding_friction", m.sliding_friction)?,
+            rolling_friction: coefficient("rolling_friction", m.rolling_friction.unwrap_or(0.0))?,
+            rolling_damping: coefficient("rolling_damping", m.rolling_damping.unwrap_or(0.3))?,
+            cohesion_energy_density: ctx.in_range(
                 &p("cohesion_energy_density"),
                 m.cohesion_energy_density.unwrap_or(0.0),
+                0.0,
+                MAX_ENERGY_DENSITY,
                 "cohesion_energy_density",
+                "J/m³",
             )?,
             work_of_adhesion,
             fixed: m.fixed.unwrap_or(false),
@@ -268,7 +286,14 @@ pub(crate) fn check_pairs(
         }
         let a = ctx.material_index(&p("materials"), &Some(s.materials[0].clone()), materials)?;
         let b = ctx.material_index(&p("materials"), &Some(s.materials[1].clone()), materials)?;
-        let nn = |k: &'static str, v: Option<f64>| v.map(|x| ctx.non_negative(&p(k), x, k)).transpose();
+        let nn = |k: &'static str, v: Option<f64>| {
+            let hi = match k {
+                "cohesion_energy_density" => MAX_ENERGY_DENSITY,
+                "work_of_adhesion" => MAX_ADHESION,
+                _ => MAX_COEFFICIENT,
+            };
+            v.map(|x| ctx.in_range(&p(k), x, 0.0, hi, k, "")).transpose()
+        };
         pairs.push(PairOverride {
             materials: (a, b),
             restitution: s.restitution.map(|e| restitution(ctx, &p("restitution"), e)).transpose()?,

@@ -7,6 +7,7 @@
 pub mod create;
 mod locate;
 pub mod materials;
+pub mod memory;
 pub mod output;
 pub mod particles;
 pub mod simulation;
@@ -168,13 +169,26 @@ impl Scene {
     /// Read and check a scene file.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
-            file: name.clone(),
-            line: None,
-            column: None,
-            key: String::new(),
-            message: format!("cannot read the scene file: {e}"),
-        })?;
+        let whole = |line, column, message| SceneError { file: name.clone(), line, column, key: String::new(), message };
+        let bytes = std::fs::read(path).map_err(|e| whole(None, None, format!("cannot read the scene file: {e}")))?;
+        let text = match String::from_utf8(bytes) {
+            Ok(t) => t,
+            Err(e) => {
+                // Name where the text stops being UTF-8, so that the user can find the stray bytes.
+                let good = e.utf8_error().valid_up_to();
+                let bytes = e.as_bytes();
+                let (l, c) = locate::line_col(std::str::from_utf8(&bytes[..good]).unwrap_or(""), good);
+                return Err(whole(
+                    Some(l),
+                    Some(c),
+                    format!(
+                        "the file is not UTF-8 text (byte 0x{:02x} at line {l}, column {c}): a scene is a TOML text \
+                         file, and this one is binary data or in another encoding",
+                        bytes[good]
+                    ),
+                ));
+            }
+        };
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Scene::parse_in(&text, &name, &dir)
     }
@@ -191,6 +205,29 @@ impl Scene {
 
     /// Parse and check scene text whose file names (STL meshes, particle files) are relative to `dir`.
     pub fn parse_in(text: &str, name: &str, dir: &Path) -> Result<Scene, SceneError> {
+        if text.trim().is_empty() {
+            return Err(SceneError {
+                file: name.to_string(),
+                line: Some(1),
+                column: None,
+                key: "simulation".into(),
+                message: "the scene file is empty: it needs at least a [simulation] table (time_step, steps), \
+                          a [[material]] and some particles (see `grains help scene` or examples/tutorial.toml)"
+                    .into(),
+            });
+        }
+        if let Some(at) = text.find('\0') {
+            let (l, c) = locate::line_col(text, at);
+            return Err(SceneError {
+                file: name.to_string(),
+                line: Some(l),
+                column: Some(c),
+                key: String::new(),
+                message: format!(
+                    "the file holds a NUL byte at line {l}, column {c}: it is binary data, not a TOML scene"
+                ),
+            });
+        }
         let file: SceneFile = toml::from_str(text).map_err(|e| serde_error(text, name, &e))?;
         check(&Ctx { text, name, dir, inputs: Default::default() }, file)
     }
@@ -257,6 +294,20 @@ impl Scene {
         }
         walk(doc.as_item_mut(), &names);
         (doc.to_string(), names.into_iter().map(|(_, p, n)| (p, n)).collect())
+    }
+
+    /// `file:line:column` of a key of the scene text, e.g. `["simulation", "time_step"]`, for messages
+    /// about the scene made after it was read (the file name alone when the key is not written).
+    pub fn key_position(&self, keys: &[&str]) -> String {
+        let ctx = Ctx { text: &self.source_text, name: &self.source_name, dir: Path::new("."), inputs: Default::default() };
+        let path: Vec<locate::Seg> = keys.iter().map(|k| locate::Seg::Key(k)).collect();
+        match ctx.locate(&path) {
+            Some(off) => {
+                let (l, c) = locate::line_col(&self.source_text, off);
+                format!("{}:{l}:{c}", self.source_name)
+            }
+            None => self.source_name.clone(),
+        }
     }
 
     /// The Verlet-list skin, m: `neighbour_skin` × the smallest radius now or to be poured (an
@@ -340,6 +391,23 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
         ));
     }
     let pours = create::check_pours(ctx, &f.pours, &materials)?;
+    // Everything the run will hold at once: the particles now and every one the pours may add.
+    let poured: u64 = pours.iter().map(|p| p.most_particles()).fold(0, u64::saturating_add);
+    let total = (particles.radius.len() as u64).saturating_add(poured);
+    if poured > 0 {
+        if total > particles::MAX_PARTICLES as u64 {
+            return Err(ctx.err(
+                &[locate::Seg::Key("pour")],
+                format!(
+                    "the particles listed and poured come to {total}; at most {} (pour fewer: lower `count` or `mass`)",
+                    particles::MAX_PARTICLES
+                ),
+            ));
+        }
+        memory::check(ctx, &[locate::Seg::Key("pour")], total)?;
+    } else {
+        memory::check(ctx, &[locate::Seg::Key("particle")], total)?;
+    }
     let outlets = create::check_outlets(ctx, &f.outlets)?;
     check_jkr_reach(ctx, &sim, &materials, &pairs, &particles, &pours)?;
     check_periodic(ctx, &sim, &particles, &pours)?;

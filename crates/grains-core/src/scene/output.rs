@@ -156,8 +156,9 @@ pub(crate) fn check_camera(ctx: &Ctx, c: &Option<CameraSpec>) -> Result<Option<C
     if !(fov > 0.0 && fov < 180.0) {
         return Err(ctx.err(&p("fov"), format!("fov must be in (0, 180) degrees, got {fov}")));
     }
-    let position = ctx.finite3(&p("position"), c.position, "position")?;
-    let look_at = ctx.finite3(&p("look_at"), c.look_at, "look_at")?;
+    let far = super::particles::MAX_COORD;
+    let position = ctx.within3(&p("position"), c.position, far, "position", "m")?;
+    let look_at = ctx.within3(&p("look_at"), c.look_at, far, "look_at", "m")?;
     let up = ctx.finite3(&p("up"), c.up.unwrap_or([0.0, 1.0, 0.0]), "up")?;
     // What `grains render` would refuse, refused here, before the run (issue 9, B17).
     let view = crate::math::V3::from_array(look_at) - crate::math::V3::from_array(position);

@@ -15,6 +15,31 @@ pub const MAX_SPEED: f64 = 1e5;
 /// Largest angular velocity component accepted, rad/s.
 pub const MAX_SPIN: f64 = 1e8;
 
+/// Smallest radius accepted, m (a sphere's mass r³ρ stays a normal number).
+pub const MIN_RADIUS: f64 = 1e-9;
+/// Largest acceleration component accepted (gravity), m/s².
+pub const MAX_ACCEL: f64 = 1e9;
+/// Latest time a scene may name (steps × Δt, starts and stops of motions and pours), s.
+pub const MAX_TIME: f64 = 1e12;
+/// Most steps one run may take.
+pub const MAX_STEPS: u64 = 1_000_000_000_000;
+/// Density range accepted, kg/m³.
+pub const DENSITY_RANGE: (f64, f64) = (1e-6, 1e20);
+/// Largest spring stiffness accepted (k_n, k_t), N/m.
+pub const MAX_STIFFNESS: f64 = 1e20;
+/// Largest finite Young's modulus accepted, Pa (`inf` still means rigid).
+pub const MAX_MODULUS: f64 = 1e20;
+/// Largest friction coefficient or damping ratio accepted (μ, μ_r, η*_r), dimensionless.
+pub const MAX_COEFFICIENT: f64 = 1e6;
+/// Largest SJKR cohesion energy density accepted, J/m³.
+pub const MAX_ENERGY_DENSITY: f64 = 1e20;
+/// Largest JKR work of adhesion accepted, J/m².
+pub const MAX_ADHESION: f64 = 1e10;
+/// Largest rotation angle accepted (a wall's `rotate`), degrees.
+pub const MAX_ANGLE_DEG: f64 = 1e6;
+/// Largest pour rate accepted, particles/s (mass rates: kg/s).
+pub const MAX_RATE: f64 = 1e12;
+
 /// The most particles one lattice may hold.
 pub const MAX_PARTICLES: usize = 50_000_000;
 
@@ -114,7 +139,7 @@ pub(crate) fn check(
     let mut origin: Vec<Vec<Seg>> = Vec::new();
     for (i, q) in particles.iter().enumerate() {
         let p = |k| [K("particle"), I(i), K(k)];
-        parts.radius.push(ctx.positive_at_most(&p("radius"), q.radius, MAX_RADIUS, "radius", "m")?);
+        parts.radius.push(ctx.radius(&p("radius"), q.radius)?);
         parts.position.push(ctx.within3(&p("position"), q.position, MAX_COORD, "position", "m")?);
         let v = q.velocity.unwrap_or([0.0; 3]);
         parts.velocity.push(ctx.within3(&p("velocity"), v, MAX_SPEED, "velocity", "m/s")?);
@@ -143,17 +168,22 @@ pub(crate) fn check(
                 ),
             ));
         }
-        if radius > MAX_RADIUS {
-            return Err(ctx.err(
-                &p("radius"),
-                format!("radius {radius:e} m is above {MAX_RADIUS:e} m, the range grains accepts"),
-            ));
+        if !(MIN_RADIUS..=MAX_RADIUS).contains(&radius) {
+            let key = if l.size.is_some() { "size" } else { "radius" };
+            return Err(ctx.err(&p(key), super::locate::range_message("radius", radius, MIN_RADIUS, MAX_RADIUS, "m")));
         }
         let lo = ctx.within3(&p("min"), l.min, MAX_COORD, "min", "m")?;
         let hi = ctx.within3(&p("max"), l.max, MAX_COORD, "max", "m")?;
         let mat = ctx.material_index(&p("material"), &l.material, materials)?;
         let v0 = ctx.within3(&p("velocity"), l.velocity.unwrap_or([0.0; 3]), MAX_SPEED, "velocity", "m/s")?;
-        let amp = ctx.non_negative(&p("random_velocity"), l.random_velocity.unwrap_or(0.0), "random_velocity")?;
+        let amp = ctx.in_range(
+            &p("random_velocity"),
+            l.random_velocity.unwrap_or(0.0),
+            0.0,
+            MAX_SPEED,
+            "random_velocity",
+            "m/s",
+        )?;
         let counts = match lattice_counts(lo, hi, radius, spacing) {
             Some(c) => c,
             None => {
@@ -172,6 +202,8 @@ pub(crate) fn check(
                 format!("the lattice would hold {shown} particles; at most {MAX_PARTICLES} (make spacing larger or the box smaller)"),
             ));
         }
+        // Before a single particle of it is allocated (issue 9, B10).
+        super::memory::check(ctx, &p("spacing"), parts.radius.len() as u64 + total as u64)?;
         let counts = counts.map(|c| c as usize);
         let mut rng = crate::math::SplitMix64::new(l.seed.unwrap_or(1));
         // Radii draw from their own stream, so a lattice's velocities do not depend on its size key.

@@ -6,6 +6,7 @@ use crate::contact::{
     CohesionModel, ContactLaw, NormalDamping, NormalModel, RollingModel, RollingNormalForce, SlidingModel,
     TangentialModel,
 };
+use super::particles::{MAX_ACCEL, MAX_COORD, MAX_STEPS, MAX_TIME};
 use serde::Deserialize;
 
 /// `grains help scene`: this table's keys.
@@ -148,10 +149,22 @@ pub(crate) fn check(ctx: &Ctx, s: &SimulationSpec) -> Result<SimulationSettings,
     let sim = K("simulation");
     let key = |k| [sim, K(k)];
     let time_step = ctx.positive(&key("time_step"), s.time_step, "the time step")?;
+    let time_step = ctx.in_range(&key("time_step"), time_step, 0.0, MAX_TIME, "time_step", "s")?;
     if s.steps == 0 {
         return Err(ctx.err(&key("steps"), "steps must be an integer ≥ 1"));
     }
-    let gravity = ctx.finite3(&key("gravity"), s.gravity.unwrap_or([0.0; 3]), "gravity")?;
+    if s.steps > MAX_STEPS {
+        return Err(ctx.err(&key("steps"), format!("steps = {} is more than {MAX_STEPS}, the most grains runs", s.steps)));
+    }
+    // The simulated time steps × Δt must stay a time a run can reach (and print).
+    let end = s.steps as f64 * time_step;
+    if end > MAX_TIME {
+        return Err(ctx.err(
+            &key("steps"),
+            format!("steps × time_step = {end:e} s is more than {MAX_TIME:e} s, the longest run grains accepts"),
+        ));
+    }
+    let gravity = ctx.within3(&key("gravity"), s.gravity.unwrap_or([0.0; 3]), MAX_ACCEL, "gravity", "m/s²")?;
     let integrator = ctx.choice(
         &key("integrator"),
         &s.integrator,
@@ -227,15 +240,23 @@ pub(crate) fn check(ctx: &Ctx, s: &SimulationSpec) -> Result<SimulationSettings,
         rolling_normal_force,
         cdt_liggghts,
     };
-    let max_initial_overlap =
-        ctx.non_negative(&key("max_initial_overlap"), s.max_initial_overlap.unwrap_or(0.01), "max_initial_overlap")?;
+    let max_initial_overlap = ctx.in_range(
+        &key("max_initial_overlap"),
+        s.max_initial_overlap.unwrap_or(0.01),
+        0.0,
+        1.0,
+        "max_initial_overlap",
+        "",
+    )?;
     let max_overlap = ctx.positive(&key("max_overlap"), s.max_overlap.unwrap_or(0.5), "max_overlap")?;
+    let max_overlap = ctx.in_range(&key("max_overlap"), max_overlap, 0.0, 2.0, "max_overlap", "")?;
     let neighbour_skin = ctx.positive(&key("neighbour_skin"), s.neighbour_skin.unwrap_or(0.3), "neighbour_skin")?;
+    let neighbour_skin = ctx.in_range(&key("neighbour_skin"), neighbour_skin, 0.0, 100.0, "neighbour_skin", "")?;
     let domain = match (s.domain_min, s.domain_max) {
         (None, None) => None,
         (Some(a), Some(b)) => {
-            let a = ctx.finite3(&key("domain_min"), a, "domain_min")?;
-            let b = ctx.finite3(&key("domain_max"), b, "domain_max")?;
+            let a = ctx.within3(&key("domain_min"), a, MAX_COORD, "domain_min", "m")?;
+            let b = ctx.within3(&key("domain_max"), b, MAX_COORD, "domain_max", "m")?;
             if (0..3).any(|k| a[k] >= b[k]) {
                 return Err(ctx.err(&key("domain_max"), "domain_max must exceed domain_min on every axis"));
             }

@@ -1,7 +1,8 @@
 //! The `[[wall]]` table: planes, boxes, cylinders, cones, discs, rectangles and STL meshes, and how
 //! they move.
 
-use super::locate::{Ctx, Seg};
+use super::locate::{range_message, Ctx, Seg};
+use super::particles::{MAX_ANGLE_DEG, MAX_COORD, MAX_SPEED, MAX_SPIN, MAX_TIME};
 use super::{Material, SceneError};
 use crate::geometry::{Mesh, Scratch, Shape, SurfaceContact};
 use crate::math::{DQuat, V3};
@@ -269,13 +270,15 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
     }
     let need3 = |k: &'static str, v: Option<[f64; 3]>| -> Result<[f64; 3], SceneError> {
         match v {
-            Some(v) => ctx.finite3(&p(k), v, k),
+            // A normal is a direction (any length: issue 9, B14); everything else is a place.
+            Some(v) if k == "normal" => ctx.finite3(&p(k), v, k),
+            Some(v) => ctx.within3(&p(k), v, MAX_COORD, k, "m"),
             None => Err(ctx.err(&[K("wall"), I(i)], format!("shape `{shape_name}` needs key `{k}`"))),
         }
     };
     let need_pos = |k: &'static str, v: Option<f64>| -> Result<f64, SceneError> {
         match v {
-            Some(v) => ctx.positive(&p(k), v, k),
+            Some(v) => ctx.positive_at_most(&p(k), v, MAX_COORD, k, "m"),
             None => Err(ctx.err(&[K("wall"), I(i)], format!("shape `{shape_name}` needs key `{k}`"))),
         }
     };
@@ -283,6 +286,7 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
         let v = V3::from_array(ctx.finite3(&p(k), v, k)?);
         crate::math::unit_vector(v).ok_or_else(|| ctx.err(&p(k), format!("{k} must not be the zero vector")))
     };
+    let wall_size = |path: &[Seg], x: f64| ctx.positive_at_most(path, x, 2.0 * MAX_COORD, "size", "m");
     let caps = |v: &Option<String>| -> Result<[bool; 2], SceneError> {
         ctx.choice(
             &p("caps"),
@@ -292,7 +296,7 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
         )
     };
     let rotation = match w.rotate {
-        Some(r) => euler_deg(ctx.finite3(&p("rotate"), r, "rotate")?),
+        Some(r) => euler_deg(ctx.within3(&p("rotate"), r, MAX_ANGLE_DEG, "rotate", "degrees")?),
         None => DQuat::IDENTITY,
     };
     let (shape, base) = match shape_name.as_str() {
@@ -304,7 +308,8 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
         "box" => {
             let (c, half) = match (w.min, w.max, w.center, &w.size) {
                 (Some(a), Some(b), None, None) => {
-                    let (a, b) = (V3::from_array(ctx.finite3(&p("min"), a, "min")?), V3::from_array(b));
+                    let a = V3::from_array(ctx.within3(&p("min"), a, MAX_COORD, "min", "m")?);
+                    let b = V3::from_array(ctx.within3(&p("max"), b, MAX_COORD, "max", "m")?);
                     if !(b.cmpgt(a).all()) {
                         return Err(ctx.err(&p("max"), "max must be greater than min along every axis"));
                     }
@@ -312,8 +317,11 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
                 }
                 (None, None, Some(c), Some(s)) if s.len() == 3 => {
                     let s: Vec<f64> =
-                        s.iter().map(|&x| ctx.positive(&p("size"), x, "size")).collect::<Result<_, _>>()?;
-                    (V3::from_array(ctx.finite3(&p("center"), c, "center")?), 0.5 * V3::new(s[0], s[1], s[2]))
+                        s.iter().map(|&x| wall_size(&p("size"), x)).collect::<Result<_, _>>()?;
+                    (
+                        V3::from_array(ctx.within3(&p("center"), c, MAX_COORD, "center", "m")?),
+                        0.5 * V3::new(s[0], s[1], s[2]),
+                    )
                 }
                 _ => {
                     return Err(ctx.err(
@@ -333,7 +341,9 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
                 Shape::Cylinder { radius: need_pos("radius", w.radius)?, z0: -0.5 * len, z1: 0.5 * len, caps }
             } else {
                 let r0 = ctx.non_negative(&p("radius_bottom"), w.radius_bottom.unwrap_or(f64::NAN), "radius_bottom")?;
+                let r0 = ctx.in_range(&p("radius_bottom"), r0, 0.0, MAX_COORD, "radius_bottom", "m")?;
                 let r1 = ctx.non_negative(&p("radius_top"), w.radius_top.unwrap_or(f64::NAN), "radius_top")?;
+                let r1 = ctx.in_range(&p("radius_top"), r1, 0.0, MAX_COORD, "radius_top", "m")?;
                 if r0 == 0.0 && r1 == 0.0 {
                     return Err(ctx.err(&p("radius_top"), "a cone needs at least one radius > 0"));
                 }
@@ -345,7 +355,7 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
             let c = V3::from_array(need3("center", w.center)?);
             let n = unit("normal", w.normal.unwrap_or([0.0, 1.0, 0.0]))?;
             let radius = need_pos("radius", w.radius)?;
-            let hole = ctx.non_negative(&p("hole"), w.hole.unwrap_or(0.0), "hole")?;
+            let hole = ctx.in_range(&p("hole"), w.hole.unwrap_or(0.0), 0.0, MAX_COORD, "hole", "m")?;
             if hole >= radius {
                 return Err(ctx.err(&p("hole"), format!("hole must be smaller than radius = {radius} m")));
             }
@@ -356,11 +366,11 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
             let n = unit("normal", w.normal.unwrap_or([0.0, 1.0, 0.0]))?;
             let size = match &w.size {
                 Some(s) if s.len() == 2 => {
-                    [ctx.positive(&p("size"), s[0], "size")?, ctx.positive(&p("size"), s[1], "size")?]
+                    [wall_size(&p("size"), s[0])?, wall_size(&p("size"), s[1])?]
                 }
                 _ => return Err(ctx.err(&[K("wall"), I(i)], "a rectangle needs `size` = [a, b] (m)")),
             };
-            let hole = ctx.non_negative(&p("hole"), w.hole.unwrap_or(0.0), "hole")?;
+            let hole = ctx.in_range(&p("hole"), w.hole.unwrap_or(0.0), 0.0, MAX_COORD, "hole", "m")?;
             if 2.0 * hole >= size[0].min(size[1]) {
                 return Err(ctx.err(&p("hole"), "hole must fit inside the rectangle: 2 × hole < both sides"));
             }
@@ -380,9 +390,26 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
             let file = w.file.clone().ok_or_else(|| ctx.err(&[K("wall"), I(i)], "shape `mesh` needs key `file`"))?;
             let path = ctx.path_of(&file);
             let tris = crate::geometry::stl::read_stl(&path).map_err(|e| ctx.err(&p("file"), e))?;
-            let scale = ctx.positive(&p("scale"), w.scale.unwrap_or(1.0), "scale")?;
-            let shift = V3::from_array(ctx.finite3(&p("translate"), w.translate.unwrap_or([0.0; 3]), "translate")?);
+            let scale = ctx.positive_at_most(&p("scale"), w.scale.unwrap_or(1.0), MAX_COORD, "scale", "")?;
+            let shift =
+                V3::from_array(ctx.within3(&p("translate"), w.translate.unwrap_or([0.0; 3]), MAX_COORD, "translate", "m")?);
             let placed: Vec<[V3; 3]> = tris.iter().map(|t| t.map(|x| rotation * (x * scale) + shift)).collect();
+            // Every vertex, once scaled and placed, must be a place a run can reach (B13; a NaN in the file too).
+            if let Some((k, v)) = placed.iter().flatten().enumerate().find(|(_, v)| {
+                !(v.is_finite() && v.abs().max_element() <= MAX_COORD)
+            }) {
+                return Err(ctx.err(
+                    &p("file"),
+                    format!(
+                        "{}: vertex {} of triangle {} is at {:?} once scaled and placed: every coordinate must be \
+                         finite and within ±{MAX_COORD:e} m",
+                        path.display(),
+                        k % 3,
+                        k / 3,
+                        v.to_array()
+                    ),
+                ));
+            }
             // Vertices stay in world coordinates at t = 0 (identity pose).
             (Shape::Mesh(Box::new(Mesh::from_triangles(&placed))), Pose::IDENTITY)
         }
@@ -395,17 +422,22 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
     let mut rotations = 0;
     for (j, m) in w.motion.iter().enumerate() {
         let q = |k| [K("wall"), I(i), K("motion"), I(j), K(k)];
-        let start = ctx.non_negative(&q("start"), m.start.unwrap_or(0.0), "start")?;
+        let start = ctx.in_range(&q("start"), m.start.unwrap_or(0.0), 0.0, MAX_TIME, "start", "s")?;
         let stop = m.stop.unwrap_or(f64::INFINITY);
+        if stop.is_finite() && stop > MAX_TIME {
+            return Err(ctx.err(&q("stop"), range_message("stop", stop, start, MAX_TIME, "s")));
+        }
         if stop.is_nan() || stop <= start {
             return Err(ctx.err(&q("stop"), format!("stop must be after start = {start} s")));
         }
         let kind = match m.kind.as_str() {
             "translate" => MotionKind::Translate {
-                velocity: V3::from_array(ctx.finite3(
+                velocity: V3::from_array(ctx.within3(
                     &q("velocity"),
                     m.velocity.ok_or_else(|| ctx.err(&q("type"), "a translate motion needs `velocity` (m/s)"))?,
+                    MAX_SPEED,
                     "velocity",
+                    "m/s",
                 )?),
             },
             "rotate" => {
@@ -426,8 +458,14 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
                         ))
                     }
                 };
+                let rpm_max = (MAX_SPIN * 60.0 / (2.0 * std::f64::consts::PI)).floor();
+                if let Some(r) = m.rpm {
+                    ctx.in_range(&q("rpm"), r, -rpm_max, rpm_max, "rpm", "rev/min")?;
+                }
+                let omega =
+                    ctx.in_range(&q("angular_velocity"), omega, -MAX_SPIN, MAX_SPIN, "angular_velocity", "rad/s")?;
                 let pivot = match m.pivot {
-                    Some(v) => V3::from_array(ctx.finite3(&q("pivot"), v, "pivot")?),
+                    Some(v) => V3::from_array(ctx.within3(&q("pivot"), v, MAX_COORD, "pivot", "m")?),
                     None => centre,
                 };
                 MotionKind::Rotate { axis: axis.normalize(), pivot, omega }
@@ -436,11 +474,23 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
                 let dir = m.direction.ok_or_else(|| ctx.err(&q("type"), "an oscillate motion needs `direction`"))?;
                 let dir = crate::math::unit_vector(V3::from_array(ctx.finite3(&q("direction"), dir, "direction")?))
                     .ok_or_else(|| ctx.err(&q("direction"), "direction must not be the zero vector"))?;
-                MotionKind::Oscillate {
-                    amplitude: ctx.positive(&q("amplitude"), m.amplitude.unwrap_or(f64::NAN), "amplitude")?,
-                    frequency: ctx.positive(&q("frequency"), m.frequency.unwrap_or(f64::NAN), "frequency")?,
-                    direction: dir.normalize(),
+                let amplitude = ctx.positive(&q("amplitude"), m.amplitude.unwrap_or(f64::NAN), "amplitude")?;
+                let amplitude = ctx.in_range(&q("amplitude"), amplitude, 0.0, MAX_COORD, "amplitude", "m")?;
+                let frequency = ctx.positive(&q("frequency"), m.frequency.unwrap_or(f64::NAN), "frequency")?;
+                let top = MAX_SPIN / (2.0 * std::f64::consts::PI);
+                let frequency = ctx.in_range(&q("frequency"), frequency, 0.0, top, "frequency", "Hz")?;
+                // The peak speed 2π f A must be a speed a particle may have.
+                let peak = 2.0 * std::f64::consts::PI * frequency * amplitude;
+                if peak > MAX_SPEED {
+                    return Err(ctx.err(
+                        &q("frequency"),
+                        format!(
+                            "the wall's peak speed 2π × frequency × amplitude = {peak:.4e} m/s is above \
+                             {MAX_SPEED:e} m/s, the range grains accepts"
+                        ),
+                    ));
                 }
+                MotionKind::Oscillate { amplitude, frequency, direction: dir.normalize() }
             }
             other => {
                 return Err(ctx
@@ -450,7 +500,10 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
         motions.push(Motion { kind, start, stop });
     }
     let remove_at = match w.remove_at {
-        Some(t) => ctx.positive(&p("remove_at"), t, "remove_at")?,
+        Some(t) => {
+            let t = ctx.positive(&p("remove_at"), t, "remove_at")?;
+            ctx.in_range(&p("remove_at"), t, 0.0, MAX_TIME, "remove_at", "s")?
+        }
         None => f64::INFINITY,
     };
     let pivot = motions.iter().find_map(|m| match m.kind {
@@ -458,7 +511,7 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
         _ => None,
     });
     let torque_point = match w.torque_point {
-        Some(t) => ctx.finite3(&p("torque_point"), t, "torque_point")?,
+        Some(t) => ctx.within3(&p("torque_point"), t, MAX_COORD, "torque_point", "m")?,
         None => pivot.unwrap_or(centre).to_array(),
     };
     let normal = match &shape {

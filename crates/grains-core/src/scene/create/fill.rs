@@ -35,7 +35,7 @@ pub(crate) fn fill(
         sizes::parse_size(t, "size")?.ok_or_else(|| t.err("", "[[fill]] needs `size` (a radius or a distribution)"))?;
     let name = t.string("material")?.map(str::to_string);
     let material = t.ctx.material_index(&t.at("material"), &name, materials)?;
-    let velocity = t.vec3("velocity")?.unwrap_or([0.0; 3]);
+    let velocity = t.vec3_within("velocity", crate::scene::particles::MAX_SPEED, "m/s")?.unwrap_or([0.0; 3]);
     let seed = t.uint("seed")?.unwrap_or(1);
     let r_max = dist.max_radius();
     if !region.fits(r_max) {
@@ -51,6 +51,7 @@ pub(crate) fn fill(
             if n > MAX_COUNT {
                 return Err(t.err("count", format!("count = {n}: at most {MAX_COUNT}")));
             }
+            crate::scene::memory::check(t.ctx, &t.at("count"), parts.radius.len() as u64 + n)?;
             (0..n).map(|_| dist.sample(&mut rng)).collect()
         }
         (None, Some(phi)) => {
@@ -76,6 +77,7 @@ pub(crate) fn fill(
                     format!("solid_fraction = {phi} would need about {expected:.3e} particles; at most {MAX_COUNT}"),
                 ));
             }
+            crate::scene::memory::check(t.ctx, &t.at("solid_fraction"), parts.radius.len() as u64 + expected as u64)?;
             // Draw until the volume reaches the target: the overshoot is less than the last particle.
             let mut v = Vec::new();
             let mut sum = 0.0;

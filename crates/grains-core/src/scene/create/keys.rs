@@ -91,15 +91,6 @@ impl<'a> Tbl<'a> {
         self.pos(key)?.ok_or_else(|| self.err("", format!("{what} needs `{key}`")))
     }
 
-    /// A finite number ≥ 0, if given.
-    pub(crate) fn non_neg(&self, key: &'a str) -> Result<Option<f64>, SceneError> {
-        match self.num(key)? {
-            Some(x) if x >= 0.0 => Ok(Some(x)),
-            Some(x) => Err(self.err(key, format!("`{key}` must be ≥ 0, got {x}"))),
-            None => Ok(None),
-        }
-    }
-
     pub(crate) fn nums(&self, key: &'a str) -> Result<Option<Vec<f64>>, SceneError> {
         match self.t.get(key) {
             None => Ok(None),
@@ -124,6 +115,22 @@ impl<'a> Tbl<'a> {
             None => Ok(None),
             Some(v) if v.len() == 3 => Ok(Some([v[0], v[1], v[2]])),
             Some(v) => Err(self.err(key, format!("`{key}` must be three numbers [x, y, z], got {}", v.len()))),
+        }
+    }
+
+    /// Three numbers each within ±`max` (in `unit`), if given.
+    pub(crate) fn vec3_within(&self, key: &'a str, max: f64, unit: &str) -> Result<Option<[f64; 3]>, SceneError> {
+        match self.vec3(key)? {
+            None => Ok(None),
+            Some(v) => self.ctx.within3(&self.at(key), v, max, key, unit).map(Some),
+        }
+    }
+
+    /// A number in [`lo`, `hi`] (in `unit`), if given.
+    pub(crate) fn in_range(&self, key: &'a str, lo: f64, hi: f64, unit: &str) -> Result<Option<f64>, SceneError> {
+        match self.num(key)? {
+            None => Ok(None),
+            Some(x) => self.ctx.in_range(&self.at(key), x, lo, hi, key, unit).map(Some),
         }
     }
 

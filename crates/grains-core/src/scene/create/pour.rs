@@ -24,6 +24,7 @@ use super::region::{wall_gap, Obstacles, Region};
 use super::sizes::{self, SizeDist};
 use crate::geometry::Scratch;
 use crate::math::{SplitMix64, V3};
+use crate::scene::particles::{MAX_PARTICLES, MAX_RATE, MAX_SPEED, MAX_TIME};
 use crate::scene::{Material, SceneError, Wall};
 use std::collections::VecDeque;
 
@@ -85,6 +86,21 @@ impl Pour {
             inserted_mass: 0.0,
             radii: Vec::new(),
             scratch: Scratch::default(),
+        }
+    }
+
+    /// The most particles this pour inserts: its count, or its mass over the mean particle mass.
+    pub fn most_particles(&self) -> u64 {
+        match self.stop {
+            PourStop::Count(n) => n,
+            PourStop::Mass(m) => {
+                let n = (m / (self.density * 4.0 / 3.0 * std::f64::consts::PI * self.size.moment(3))).ceil();
+                if n.is_finite() && n >= 0.0 {
+                    n.min(u64::MAX as f64) as u64
+                } else {
+                    u64::MAX
+                }
+            }
         }
     }
 
@@ -275,30 +291,53 @@ pub(crate) fn check(t: &Tbl, label: &str, materials: &[Material]) -> Result<Pour
             t.err("region", format!("the region is too small for a particle of radius {:.4e} m", size.max_radius()))
         );
     }
-    let rate = match (t.pos("rate")?, t.pos("mass_rate")?) {
+    let (rate, mass_rate) = (t.pos("rate")?, t.pos("mass_rate")?);
+    let rate = rate.map(|r| t.ctx.in_range(&t.at("rate"), r, 0.0, MAX_RATE, "rate", "particles/s")).transpose()?;
+    let mass_rate = mass_rate.map(|r| t.ctx.in_range(&t.at("mass_rate"), r, 0.0, MAX_RATE, "mass_rate", "kg/s")).transpose()?;
+    let rate = match (rate, mass_rate) {
         (Some(r), None) => PourRate::Number(r),
         (None, Some(m)) => PourRate::Mass(m),
         (Some(_), Some(_)) => return Err(t.err("mass_rate", "give rate (particles/s) or mass_rate (kg/s), not both")),
         (None, None) => return Err(t.err("", "[[pour]] needs `rate` (particles/s) or `mass_rate` (kg/s)")),
     };
+    let name = t.string("material")?.map(str::to_string);
+    let material = t.ctx.material_index(&t.at("material"), &name, materials)?;
+    let density = materials[material].density;
     let stop = match (t.uint("count")?, t.pos("mass")?) {
-        (Some(n), None) => PourStop::Count(n),
-        (None, Some(m)) => PourStop::Mass(m),
+        (Some(n), None) => {
+            if n > MAX_PARTICLES as u64 {
+                return Err(t.err("count", format!("count = {n}: at most {MAX_PARTICLES}")));
+            }
+            PourStop::Count(n)
+        }
+        (None, Some(m)) => {
+            // The number of particles that mass means, at the mean particle mass.
+            let mean_mass = density * 4.0 / 3.0 * std::f64::consts::PI * size.moment(3);
+            let n = m / mean_mass;
+            if !(n <= MAX_PARTICLES as f64) {
+                return Err(t.err(
+                    "mass",
+                    format!(
+                        "mass = {m:e} kg is about {n:.3e} particles of mean mass {mean_mass:.3e} kg; at most \
+                         {MAX_PARTICLES} (pour less)"
+                    ),
+                ));
+            }
+            PourStop::Mass(m)
+        }
         (Some(_), Some(_)) => return Err(t.err("mass", "give count or mass, not both")),
         (None, None) => return Err(t.err("", "[[pour]] needs `count` or `mass` (kg): when to stop")),
     };
-    let name = t.string("material")?.map(str::to_string);
-    let material = t.ctx.material_index(&t.at("material"), &name, materials)?;
     Ok(Pour {
         label: label.to_string(),
         region,
         rate,
-        velocity: t.vec3("velocity")?.unwrap_or([0.0; 3]),
-        start: t.non_neg("start")?.unwrap_or(0.0),
+        velocity: t.vec3_within("velocity", MAX_SPEED, "m/s")?.unwrap_or([0.0; 3]),
+        start: t.in_range("start", 0.0, MAX_TIME, "s")?.unwrap_or(0.0),
         stop,
         size,
         material,
-        density: materials[material].density,
+        density,
         seed: t.uint("seed")?.unwrap_or(1),
     })
 }

@@ -1,5 +1,7 @@
 //! `[[read]]`: particles from a file — CSV, a grains `.vtp` frame, or a LIGGGHTS `read_data` file.
 
+use crate::scene::locate::range_message;
+use crate::scene::particles::{MAX_COORD, MAX_RADIUS, MAX_SPEED, MAX_SPIN, MIN_RADIUS};
 use super::keys::Tbl;
 use crate::scene::{Material, ParticleInit, SceneError};
 
@@ -78,7 +80,7 @@ pub(crate) fn read(
                 .collect::<Result<Vec<usize>, _>>()?,
         ),
     };
-    let velocity = t.vec3("velocity")?;
+    let velocity = t.vec3_within("velocity", MAX_SPEED, "m/s")?;
     let shown = path.display().to_string();
     let fail = |msg: String| t.err("file", msg);
     let mut r = match format {
@@ -100,6 +102,23 @@ pub(crate) fn read(
     }
     if let Some(v) = velocity {
         r.velocity.iter_mut().for_each(|x| *x = v);
+    }
+    // Every value taken from the file must be one a run can use (issue 9, B13).
+    for k in 0..r.radius.len() {
+        let row = |what: String| fail(format!("{shown}: particle {k} of the file: {what}"));
+        let rad = r.radius[k];
+        if !(MIN_RADIUS..=MAX_RADIUS).contains(&rad) {
+            return Err(row(range_message("radius", rad, MIN_RADIUS, MAX_RADIUS, "m")));
+        }
+        for (name, v, max, unit) in [
+            ("position", r.position[k], MAX_COORD, "m"),
+            ("velocity", r.velocity[k], MAX_SPEED, "m/s"),
+            ("angular velocity", r.angular_velocity[k], MAX_SPIN, "rad/s"),
+        ] {
+            if let Some(x) = v.iter().find(|x| !(x.abs() <= max)) {
+                return Err(row(format!("{name} {v:?}: {}", range_message(name, *x, -max, max, unit))));
+            }
+        }
     }
     let n = r.radius.len();
     parts.radius.extend_from_slice(&r.radius);

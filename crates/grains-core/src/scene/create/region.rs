@@ -2,6 +2,7 @@
 //! that random sequential addition inserts into as it goes.
 
 use super::keys::Tbl;
+use crate::scene::particles::MAX_COORD;
 use crate::geometry::{Scratch, Shape};
 use crate::math::{SplitMix64, V3};
 use crate::scene::{SceneError, Wall};
@@ -63,7 +64,9 @@ impl Region {
             "box" => {
                 t.allow(&["shape", "min", "max"], "a box region")?;
                 let min = t.req_vec3("min", "a box region")?;
+                let min = t.ctx.within3(&t.at("min"), min, MAX_COORD, "min", "m")?;
                 let max = t.req_vec3("max", "a box region")?;
+                let max = t.ctx.within3(&t.at("max"), max, MAX_COORD, "max", "m")?;
                 if (0..3).any(|k| max[k] <= min[k]) {
                     return Err(t.err("max", format!("max {max:?} must exceed min {min:?} along every axis")));
                 }
@@ -72,26 +75,48 @@ impl Region {
             "cylinder" => {
                 t.allow(&["shape", "center", "axis", "radius", "length"], "a cylinder region")?;
                 let center = t.req_vec3("center", "a cylinder region")?;
+                let center = t.ctx.within3(&t.at("center"), center, MAX_COORD, "center", "m")?;
+                let size = |k: &'static str| -> Result<f64, SceneError> {
+                    let v = t.req_pos(k, "a cylinder region")?;
+                    t.ctx.in_range(&t.at(k), v, 0.0, MAX_COORD, k, "m")
+                };
                 let axis = crate::math::unit_vector(V3::from_array(t.req_vec3("axis", "a cylinder region")?))
                     .ok_or_else(|| t.err("axis", "axis must not be the zero vector"))?;
                 Ok(Region::Cylinder {
                     center: V3::from_array(center),
                     axis: axis.normalize(),
-                    radius: t.req_pos("radius", "a cylinder region")?,
-                    length: t.req_pos("length", "a cylinder region")?,
+                    radius: size("radius")?,
+                    length: size("length")?,
                 })
             }
             "stl" if allow_stl => {
                 t.allow(&["shape", "file", "scale", "translate"], "an stl region")?;
                 let file = t.string("file")?.ok_or_else(|| t.err("", "an stl region needs `file`"))?;
                 let scale = t.pos("scale")?.unwrap_or(1.0);
-                let shift = V3::from_array(t.vec3("translate")?.unwrap_or([0.0; 3]));
+                let scale = t.ctx.in_range(&t.at("scale"), scale, 0.0, MAX_COORD, "scale", "")?;
+                let shift = V3::from_array(t.vec3_within("translate", MAX_COORD, "m")?.unwrap_or([0.0; 3]));
                 let path = t.ctx.path_of(file);
                 let tris = crate::geometry::stl::read_stl(&path).map_err(|e| t.err("file", e))?;
                 if tris.is_empty() {
                     return Err(t.err("file", format!("{}: the mesh has no triangles", path.display())));
                 }
                 let tris: Vec<[V3; 3]> = tris.iter().map(|tr| tr.map(|v| v * scale + shift)).collect();
+                // Every vertex, scaled and placed, must be a place a run can reach (B13; a NaN in the file too).
+                if let Some((k, v)) =
+                    tris.iter().flatten().enumerate().find(|(_, v)| !(v.is_finite() && v.abs().max_element() <= MAX_COORD))
+                {
+                    return Err(t.err(
+                        "file",
+                        format!(
+                            "{}: vertex {} of triangle {} is at {:?} once scaled and placed: every coordinate must \
+                             be finite and within ±{MAX_COORD:e} m",
+                            path.display(),
+                            k % 3,
+                            k / 3,
+                            v.to_array()
+                        ),
+                    ));
+                }
                 let mut lo = V3::splat(f64::INFINITY);
                 let mut hi = V3::splat(f64::NEG_INFINITY);
                 let mut vol6 = 0.0;

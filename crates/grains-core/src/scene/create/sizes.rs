@@ -6,6 +6,7 @@
 //! with every crate version.
 
 use super::keys::Tbl;
+use crate::scene::locate::range_message;
 use crate::math::SplitMix64;
 use crate::scene::SceneError;
 
@@ -191,7 +192,8 @@ pub(crate) fn parse_size(parent: &Tbl, key: &'static str) -> Result<Option<SizeD
     match parent.t.get(key) {
         None => return Ok(None),
         Some(toml::Value::Float(_)) | Some(toml::Value::Integer(_)) => {
-            return Ok(Some(SizeDist::Constant(parent.req_pos(key, "size")?)));
+            let r = parent.req_pos(key, "size")?;
+            return Ok(Some(SizeDist::Constant(parent.ctx.radius(&parent.at(key), r)?)));
         }
         _ => {}
     }
@@ -326,6 +328,16 @@ pub(crate) fn parse_size(parent: &Tbl, key: &'static str) -> Result<Option<SizeD
             ));
         }
     };
+    // Every radius the distribution can give must be one a particle may have (issue 9, B13).
+    let (lo, hi) = (d.min_radius(), d.max_radius());
+    let (p, q) = (crate::scene::particles::MIN_RADIUS, crate::scene::particles::MAX_RADIUS);
+    if !(lo >= p && hi <= q) {
+        let bad = if lo < p { lo } else { hi };
+        return Err(t.err(
+            "",
+            format!("{} (this distribution gives radii in [{lo:e}, {hi:e}] m)", range_message("radius", bad, p, q, "m")),
+        ));
+    }
     Ok(Some(d))
 }
 
