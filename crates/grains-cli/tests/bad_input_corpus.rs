@@ -8,6 +8,23 @@ use std::process::Command;
 /// Fewest cases the corpus may hold (issue 9 asks for at least 60).
 const MIN_CASES: usize = 60;
 
+/// serde and toml phrases no message may hold (issue 9: "expected u64" for `steps = 3e4`).
+const JARGON: &[&str] = &[
+    "expected u64",
+    "expected f64",
+    "expected i64",
+    "expected usize",
+    "invalid type",
+    "invalid value",
+    "floating point `",
+    "did not match any variant",
+    "unknown field",
+    "missing field",
+    "sequence",
+    "expected a map",
+    "struct ",
+];
+
 fn corpus() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/bad-input")
 }
@@ -65,6 +82,12 @@ fn every_bad_input_is_refused_with_exit_2_its_message_and_nothing_written() {
                 why.push(format!("the message lacks `{frag}`"));
             }
         }
+        // serde's own words mean nothing to someone writing a scene.
+        for jargon in JARGON {
+            if stderr.contains(jargon) {
+                why.push(format!("the message says `{jargon}`"));
+            }
+        }
         if out.exists() {
             why.push(format!("it wrote {}", out.display()));
         }
@@ -77,4 +100,59 @@ fn every_bad_input_is_refused_with_exit_2_its_message_and_nothing_written() {
     let _ = std::fs::remove_dir_all(&tmp);
     assert!(left.is_empty(), "the runs wrote {left:?}");
     assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), cases.len(), failures.join("\n"));
+}
+
+/// Scenes at the edges of every accepted range (radius 1e3 m and 1e-9 m, positions at ±1e9 m,
+/// speeds 1e5 m/s, spins 1e8 rad/s, densities and stiffnesses at both ends, gravity 1e9 m/s²)
+/// run with finite numbers in stats.csv (issue 9, B13: nothing accepted may give inf or NaN).
+#[test]
+fn scenes_at_the_edges_of_the_accepted_ranges_give_finite_stats() {
+    let tmp = std::env::temp_dir().join(format!("grains-edges-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let scene = |density: &str, k_n: &str| {
+        format!(
+            "[simulation]\ntime_step = 1e-6\nsteps = 50\ngravity = [0, -1e9, 0]\n\
+             [[material]]\nname = \"m\"\ndensity = {density}\nnormal_stiffness = {k_n}\nrestitution = 0.0\n\
+             sliding_friction = 1e6\nrolling_friction = 1e6\n\
+             [[wall]]\npoint = [0, -1e9, 0]\nnormal = [0, 1, 0]\n\
+             [[particle]]\nradius = 1e3\nposition = [1e9, 1e9, 1e9]\nvelocity = [1e5, -1e5, 1e5]\n\
+             angular_velocity = [1e8, 1e8, -1e8]\n\
+             [[particle]]\nradius = 1e3\nposition = [-1e9, -0.99e9, -1e9]\nvelocity = [-1e5, -1e5, -1e5]\n\
+             angular_velocity = [-1e8, 1e8, -1e8]\n\
+             [[particle]]\nradius = 1e3\nposition = [0, 0, 0]\nvelocity = [1e5, 0, 0]\n\
+             [[particle]]\nradius = 1e3\nposition = [2001, 0, 0]\nvelocity = [-1e5, 0, 0]\n\
+             angular_velocity = [0, 0, 1e8]\n\
+             [[particle]]\nradius = 1e-9\nposition = [0, 1e6, 0]\nvelocity = [1e5, 1e5, 1e5]\n\
+             angular_velocity = [1e8, 1e8, 1e8]\n\
+             [output]\nstats_every = 1\n"
+        )
+    };
+    for (i, (density, k_n)) in
+        [("1e20", "1e20"), ("1e-6", "1e20"), ("1e20", "1e-300"), ("1e-6", "1e-300")].iter().enumerate()
+    {
+        let file = tmp.join(format!("edge{i}.toml"));
+        std::fs::write(&file, scene(density, k_n)).unwrap();
+        let out = tmp.join(format!("out{i}"));
+        let r = Command::new(env!("CARGO_BIN_EXE_grains"))
+            .args(["run", "--allow-unstable", "--out"])
+            .arg(&out)
+            .arg(&file)
+            .current_dir(&tmp)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert!(!stderr.contains("panicked"), "{density}, {k_n}: {stderr}");
+        // A physics failure (exit 3) may stop such a run; what it wrote must still be finite.
+        assert!(matches!(r.status.code(), Some(0) | Some(3)), "{density}, {k_n}: {stderr}");
+        let stats = std::fs::read_to_string(out.join("stats.csv")).unwrap();
+        assert!(stats.lines().count() > 1, "{stats}");
+        for line in stats.lines().skip(1) {
+            for v in line.split(',') {
+                let x: f64 = v.parse().unwrap_or_else(|_| panic!("{density}, {k_n}: `{v}` in {line}"));
+                assert!(x.is_finite(), "{density}, {k_n}: {line}");
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
 }

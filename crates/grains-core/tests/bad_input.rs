@@ -99,3 +99,68 @@ fn b17_camera_problems_are_scene_errors() {
         assert!(e.contains(key), "{camera}: {e}");
     }
 }
+
+#[test]
+fn type_errors_are_in_plain_words_with_the_key_and_a_fix() {
+    let base = format!("{HEAD}[[particle]]\nradius = 0.01\nposition = [0, 1, 0]\n");
+    // (from, to, key, words the message must hold)
+    for (from, to, key, words) in [
+        ("steps = 10", "steps = 3e4", "simulation.steps", ["whole number", "write 30000"]),
+        ("steps = 10", "steps = 2.5", "simulation.steps", ["whole number", "2.5"]),
+        ("steps = 10", "steps = -4", "simulation.steps", ["whole number", "must not be negative"]),
+        ("density = 2500", "density = \"x\"", "material.density", ["wants a number", "\"x\""]),
+        ("gravity = [0, -9.81, 0]", "gravity = [0, 1]", "simulation.gravity", ["three numbers", "got 2 values"]),
+        ("steps = 10", "steps = 10\nintegrator = 3", "simulation.integrator", ["a string in quotes", "3"]),
+        (
+            "steps = 10",
+            "steps = 10\ntime_stepp = 1",
+            "simulation.time_stepp",
+            ["unknown key `time_stepp`", "time_step"],
+        ),
+    ] {
+        let text = base.replacen(from, to, 1);
+        assert_ne!(text, base);
+        let e = Scene::parse(&text, "plain.toml").unwrap_err();
+        let shown = e.to_string();
+        assert_eq!(e.key, key, "{shown}");
+        assert!(e.line.is_some(), "{shown}");
+        for w in words {
+            assert!(shown.contains(w), "`{w}` not in: {shown}");
+        }
+        for jargon in ["expected u64", "expected f64", "invalid type", "floating point", "sequence", "did not match"] {
+            assert!(!shown.contains(jargon), "`{jargon}` in: {shown}");
+        }
+    }
+}
+
+#[test]
+fn the_memory_estimate_is_the_measured_bytes_per_particle_and_the_program() {
+    use grains_core::scene::memory::{estimate, BASE_BYTES, BYTES_PER_PARTICLE};
+    // Measured: 1,313 B per particle with six contacts each (memory.rs); the constant is above it.
+    assert!((1_313..=1_500).contains(&BYTES_PER_PARTICLE));
+    assert_eq!(estimate(0), BASE_BYTES);
+    assert_eq!(estimate(1_000_000), BASE_BYTES + 1_000_000 * BYTES_PER_PARTICLE);
+    assert_eq!(estimate(u64::MAX), u64::MAX);
+}
+
+#[test]
+fn every_table_refuses_numbers_beyond_any_run() {
+    let base = format!("{HEAD}[[particle]]\nradius = 0.01\nposition = [0, 1, 0]\n");
+    for (from, to, key) in [
+        ("density = 2500", "density = 1e300", "material[0].density"),
+        ("normal_stiffness = 1e4", "normal_stiffness = 1e300", "material[0].normal_stiffness"),
+        ("sliding_friction = 0.3", "sliding_friction = 1e300", "material[0].sliding_friction"),
+        ("gravity = [0, -9.81, 0]", "gravity = [0, -1e300, 0]", "simulation.gravity"),
+        ("time_step = 1e-5", "time_step = 1e300", "simulation.time_step"),
+        ("radius = 0.01", "radius = 1e-300", "particle[0].radius"),
+    ] {
+        let text = base.replacen(from, to, 1);
+        let e = Scene::parse(&text, "range.toml").unwrap_err();
+        assert_eq!(e.key, key, "{e}");
+    }
+    // steps × Δt beyond 1e12 s: 1e11 steps of 100 s.
+    let text =
+        base.replacen("steps = 10", "steps = 100000000000", 1).replacen("time_step = 1e-5", "time_step = 100.0", 1);
+    let e = Scene::parse(&text, "range.toml").unwrap_err();
+    assert!(e.key == "simulation.steps" && e.message.contains("1e13 s"), "{e}");
+}

@@ -54,7 +54,7 @@ impl RunDir {
         if !scene_path.is_file() {
             return Err(PostError::Missing { path: scene_path, what: "the run folder has no scene.toml".into() });
         }
-        let scene = Scene::load(&scene_path)?;
+        let scene = Scene::load_run_copy(&scene_path)?;
         let pvd = dir.join(PARTICLES_PVD);
         let series = dir.join(LEGACY_SERIES);
         let frames = if pvd.is_file() {

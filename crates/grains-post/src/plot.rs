@@ -720,7 +720,7 @@ pub fn one_particle_radius(dir: &Path, rows: &[StatsRow]) -> Option<f64> {
     if !rows.iter().all(|r| r.n_particles == 1) {
         return None;
     }
-    let scene = grains_core::scene::Scene::load(&dir.join("scene.toml")).ok()?;
+    let scene = grains_core::scene::Scene::load_run_copy(&dir.join("scene.toml")).ok()?;
     match scene.particles.radius.as_slice() {
         [r] if *r > 0.0 => Some(*r),
         _ => None,

@@ -224,6 +224,8 @@ pub(crate) struct Ctx<'a> {
     pub(crate) dir: &'a std::path::Path,
     /// Files the scene names: (as written, where they are), for the run folder's copy.
     pub(crate) inputs: std::cell::RefCell<Vec<(String, std::path::PathBuf)>>,
+    /// Refuse a scene whose run would not fit in memory (off when reading a finished run's copy).
+    pub(crate) memory_check: bool,
 }
 
 impl Ctx<'_> {

@@ -1,17 +1,15 @@
 //! The `[[material]]` and `[[pair]]` tables: what each material is, and what a pair of them does.
 
 use super::locate::{Ctx, Seg};
+use super::particles::{DENSITY_RANGE, MAX_ADHESION, MAX_COEFFICIENT, MAX_ENERGY_DENSITY, MAX_MODULUS, MAX_STIFFNESS};
 use super::SceneError;
 use crate::contact::{CohesionModel, ContactLaw, NormalModel, TangentialModel};
-use super::particles::{
-    DENSITY_RANGE, MAX_ADHESION, MAX_COEFFICIENT, MAX_ENERGY_DENSITY, MAX_MODULUS, MAX_STIFFNESS,
-};
 use serde::Deserialize;
 
 /// `grains help scene`: these tables' keys.
 pub(crate) const HELP: &str = r#"[[material]]            one table per material; particles and walls name one (default: the first).
   name*                 –        a unique name.
-  density*              kg/m³    ρ (> 0); mass m = 4/3·π·r³·ρ, inertia I = 2/5·m·r².
+  density*              kg/m³    ρ (1e-6 to 1e20); mass m = 4/3·π·r³·ρ, inertia I = 2/5·m·r².
   normal_stiffness      N/m      k_n (> 0), alias k_n; required by normal = "linear".
   tangential_stiffness  N/m      k_t (≥ 0, default k_n), alias k_t; the linear tangential spring.
   youngs_modulus        Pa       E (> 0; `inf` makes a rigid wall), alias E; required by "hertz" and

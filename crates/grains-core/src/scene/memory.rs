@@ -61,9 +61,9 @@ pub fn available() -> Option<(u64, &'static str)> {
     }
     // RLIMIT_AS: "Max address space  <soft>  <hard>  bytes" in /proc/self/limits.
     let soft = read("/proc/self/limits").and_then(|t| {
-        t.lines().find(|l| l.starts_with("Max address space")).and_then(|l| {
-            l["Max address space".len()..].split_whitespace().next().and_then(|s| s.parse::<u64>().ok())
-        })
+        t.lines()
+            .find(|l| l.starts_with("Max address space"))
+            .and_then(|l| l["Max address space".len()..].split_whitespace().next().and_then(|s| s.parse::<u64>().ok()))
     });
     if let Some(soft) = soft {
         let mapped = read("/proc/self/status").and_then(|t| proc_kb(&t, "VmSize")).unwrap_or(0);
@@ -79,6 +79,9 @@ fn gb(bytes: u64) -> String {
 /// Refuse, at key `path`, a scene of `n` particles whose estimated memory exceeds what this
 /// process may use.
 pub(crate) fn check(ctx: &Ctx, path: &[Seg], n: u64) -> Result<(), SceneError> {
+    if !ctx.memory_check {
+        return Ok(());
+    }
     let need = estimate(n);
     let Some((have, what)) = available() else { return Ok(()) };
     if need <= have {

@@ -32,7 +32,14 @@ pub const TUTORIAL_TOML: &str = include_str!("../../../../examples/tutorial.toml
 pub fn scene_help() -> &'static str {
     static HELP: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     HELP.get_or_init(|| {
-        let mut s = String::from("grains scene files (TOML). SI units throughout. Keys marked * are required.\n\n");
+        let mut s = String::from(
+            "grains scene files (TOML). SI units throughout. Keys marked * are required.\n\
+             Ranges (a value outside one is refused, so that no run meets inf or NaN): radii 1e-9 to 1e3 m;\n\
+             coordinates, sizes and amplitudes within ±1e9 m; speeds within ±1e5 m/s; spins within ±1e8 rad/s;\n\
+             densities 1e-6 to 1e20 kg/m³; stiffnesses and Young's moduli up to 1e20 (N/m, Pa); friction and\n\
+             damping coefficients up to 1e6; gravity within ±1e9 m/s²; steps up to 1e12 and steps × time_step\n\
+             up to 1e12 s; at most 50,000,000 particles, and no more than the memory allows (about 1.3 kB each).\n\n",
+        );
         for part in [
             simulation::HELP,
             materials::HELP,
@@ -168,8 +175,19 @@ pub struct Scene {
 impl Scene {
     /// Read and check a scene file.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        Scene::load_with(path, true)
+    }
+
+    /// Read the scene copy of a run folder for post-processing: the same checks, but not whether
+    /// this machine has the memory to run it again.
+    pub fn load_run_copy(path: &Path) -> Result<Scene, SceneError> {
+        Scene::load_with(path, false)
+    }
+
+    fn load_with(path: &Path, memory_check: bool) -> Result<Scene, SceneError> {
         let name = path.display().to_string();
-        let whole = |line, column, message| SceneError { file: name.clone(), line, column, key: String::new(), message };
+        let whole =
+            |line, column, message| SceneError { file: name.clone(), line, column, key: String::new(), message };
         let bytes = std::fs::read(path).map_err(|e| whole(None, None, format!("cannot read the scene file: {e}")))?;
         let text = match String::from_utf8(bytes) {
             Ok(t) => t,
@@ -190,7 +208,7 @@ impl Scene {
             }
         };
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Scene::parse_in(&text, &name, &dir)
+        Scene::parse_checked(&text, &name, &dir, memory_check)
     }
 
     /// The built-in tutorial case.
@@ -205,6 +223,10 @@ impl Scene {
 
     /// Parse and check scene text whose file names (STL meshes, particle files) are relative to `dir`.
     pub fn parse_in(text: &str, name: &str, dir: &Path) -> Result<Scene, SceneError> {
+        Scene::parse_checked(text, name, dir, true)
+    }
+
+    fn parse_checked(text: &str, name: &str, dir: &Path, memory_check: bool) -> Result<Scene, SceneError> {
         if text.trim().is_empty() {
             return Err(SceneError {
                 file: name.to_string(),
@@ -229,7 +251,7 @@ impl Scene {
             });
         }
         let file: SceneFile = toml::from_str(text).map_err(|e| serde_error(text, name, &e))?;
-        check(&Ctx { text, name, dir, inputs: Default::default() }, file)
+        check(&Ctx { text, name, dir, inputs: Default::default(), memory_check }, file)
     }
 
     /// The scene text for a run folder whose `inputs/` holds a copy of each input file: every
@@ -299,7 +321,13 @@ impl Scene {
     /// `file:line:column` of a key of the scene text, e.g. `["simulation", "time_step"]`, for messages
     /// about the scene made after it was read (the file name alone when the key is not written).
     pub fn key_position(&self, keys: &[&str]) -> String {
-        let ctx = Ctx { text: &self.source_text, name: &self.source_name, dir: Path::new("."), inputs: Default::default() };
+        let ctx = Ctx {
+            text: &self.source_text,
+            name: &self.source_name,
+            dir: Path::new("."),
+            inputs: Default::default(),
+            memory_check: false,
+        };
         let path: Vec<locate::Seg> = keys.iter().map(|k| locate::Seg::Key(k)).collect();
         match ctx.locate(&path) {
             Some(off) => {

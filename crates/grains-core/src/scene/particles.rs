@@ -48,7 +48,7 @@ const SIZE_STREAM: u64 = 0x0051_2E57_AB1E;
 
 /// `grains help scene`: these tables' keys.
 pub(crate) const HELP: &str = r#"[[particle]]            one particle.
-  radius*               m        r (> 0).
+  radius*               m        r (1e-9 to 1e3).
   position*             m        centre.
   velocity              m/s      default [0, 0, 0].
   angular_velocity      rad/s    default [0, 0, 0].

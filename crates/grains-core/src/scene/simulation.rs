@@ -1,12 +1,12 @@
 //! The `[simulation]` table: time stepping, the contact law's parts and LIGGGHTS's switches.
 
 use super::locate::{Ctx, Seg};
+use super::particles::{MAX_ACCEL, MAX_COORD, MAX_STEPS, MAX_TIME};
 use super::SceneError;
 use crate::contact::{
     CohesionModel, ContactLaw, NormalDamping, NormalModel, RollingModel, RollingNormalForce, SlidingModel,
     TangentialModel,
 };
-use super::particles::{MAX_ACCEL, MAX_COORD, MAX_STEPS, MAX_TIME};
 use serde::Deserialize;
 
 /// `grains help scene`: this table's keys.
@@ -16,7 +16,7 @@ pub(crate) const HELP: &str = r#"[simulation]
                                  π r √(ρ/G)/(0.1631 ν + 0.8766) (Hertz; LIGGGHTS's rule), and refuses
                                  to run above the stability limit 2/ω₀·(√(1+ζ²) − ζ) of the stiffest
                                  contact (Hertz: S_n at δ = 5 % of r) unless `grains run --allow-unstable`.
-  steps*                –        number of time steps (≥ 1).
+  steps*                –        number of time steps (1 to 1e12), a whole number: 30000, not 3e4.
   gravity               m/s²     gravitational acceleration vector, default [0, 0, 0].
   integrator            –        "symplectic_euler" (default, the tutorial's scheme) or "velocity_verlet"
                                  (LIGGGHTS's nve/sphere).
@@ -154,7 +154,9 @@ pub(crate) fn check(ctx: &Ctx, s: &SimulationSpec) -> Result<SimulationSettings,
         return Err(ctx.err(&key("steps"), "steps must be an integer ≥ 1"));
     }
     if s.steps > MAX_STEPS {
-        return Err(ctx.err(&key("steps"), format!("steps = {} is more than {MAX_STEPS}, the most grains runs", s.steps)));
+        return Err(
+            ctx.err(&key("steps"), format!("steps = {} is more than {MAX_STEPS}, the most grains runs", s.steps))
+        );
     }
     // The simulated time steps × Δt must stay a time a run can reach (and print).
     let end = s.steps as f64 * time_step;

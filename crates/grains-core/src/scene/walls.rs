@@ -316,8 +316,7 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
                     (0.5 * (a + b), 0.5 * (b - a))
                 }
                 (None, None, Some(c), Some(s)) if s.len() == 3 => {
-                    let s: Vec<f64> =
-                        s.iter().map(|&x| wall_size(&p("size"), x)).collect::<Result<_, _>>()?;
+                    let s: Vec<f64> = s.iter().map(|&x| wall_size(&p("size"), x)).collect::<Result<_, _>>()?;
                     (
                         V3::from_array(ctx.within3(&p("center"), c, MAX_COORD, "center", "m")?),
                         0.5 * V3::new(s[0], s[1], s[2]),
@@ -365,9 +364,7 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
             let c = V3::from_array(need3("center", w.center)?);
             let n = unit("normal", w.normal.unwrap_or([0.0, 1.0, 0.0]))?;
             let size = match &w.size {
-                Some(s) if s.len() == 2 => {
-                    [wall_size(&p("size"), s[0])?, wall_size(&p("size"), s[1])?]
-                }
+                Some(s) if s.len() == 2 => [wall_size(&p("size"), s[0])?, wall_size(&p("size"), s[1])?],
                 _ => return Err(ctx.err(&[K("wall"), I(i)], "a rectangle needs `size` = [a, b] (m)")),
             };
             let hole = ctx.in_range(&p("hole"), w.hole.unwrap_or(0.0), 0.0, MAX_COORD, "hole", "m")?;
@@ -391,13 +388,21 @@ fn check_one(ctx: &Ctx, i: usize, w: &WallSpec, materials: &[Material]) -> Resul
             let path = ctx.path_of(&file);
             let tris = crate::geometry::stl::read_stl(&path).map_err(|e| ctx.err(&p("file"), e))?;
             let scale = ctx.positive_at_most(&p("scale"), w.scale.unwrap_or(1.0), MAX_COORD, "scale", "")?;
-            let shift =
-                V3::from_array(ctx.within3(&p("translate"), w.translate.unwrap_or([0.0; 3]), MAX_COORD, "translate", "m")?);
+            let shift = V3::from_array(ctx.within3(
+                &p("translate"),
+                w.translate.unwrap_or([0.0; 3]),
+                MAX_COORD,
+                "translate",
+                "m",
+            )?);
             let placed: Vec<[V3; 3]> = tris.iter().map(|t| t.map(|x| rotation * (x * scale) + shift)).collect();
             // Every vertex, once scaled and placed, must be a place a run can reach (B13; a NaN in the file too).
-            if let Some((k, v)) = placed.iter().flatten().enumerate().find(|(_, v)| {
-                !(v.is_finite() && v.abs().max_element() <= MAX_COORD)
-            }) {
+            if let Some((k, v)) = placed
+                .iter()
+                .flatten()
+                .enumerate()
+                .find(|(_, v)| !(v.is_finite() && v.abs().max_element() <= MAX_COORD))
+            {
                 return Err(ctx.err(
                     &p("file"),
                     format!(

@@ -293,7 +293,8 @@ pub(crate) fn check(t: &Tbl, label: &str, materials: &[Material]) -> Result<Pour
     }
     let (rate, mass_rate) = (t.pos("rate")?, t.pos("mass_rate")?);
     let rate = rate.map(|r| t.ctx.in_range(&t.at("rate"), r, 0.0, MAX_RATE, "rate", "particles/s")).transpose()?;
-    let mass_rate = mass_rate.map(|r| t.ctx.in_range(&t.at("mass_rate"), r, 0.0, MAX_RATE, "mass_rate", "kg/s")).transpose()?;
+    let mass_rate =
+        mass_rate.map(|r| t.ctx.in_range(&t.at("mass_rate"), r, 0.0, MAX_RATE, "mass_rate", "kg/s")).transpose()?;
     let rate = match (rate, mass_rate) {
         (Some(r), None) => PourRate::Number(r),
         (None, Some(m)) => PourRate::Mass(m),

@@ -1,8 +1,8 @@
 //! `[[read]]`: particles from a file — CSV, a grains `.vtp` frame, or a LIGGGHTS `read_data` file.
 
+use super::keys::Tbl;
 use crate::scene::locate::range_message;
 use crate::scene::particles::{MAX_COORD, MAX_RADIUS, MAX_SPEED, MAX_SPIN, MIN_RADIUS};
-use super::keys::Tbl;
 use crate::scene::{Material, ParticleInit, SceneError};
 
 /// The particles read from one file.

@@ -2,9 +2,9 @@
 //! that random sequential addition inserts into as it goes.
 
 use super::keys::Tbl;
-use crate::scene::particles::MAX_COORD;
 use crate::geometry::{Scratch, Shape};
 use crate::math::{SplitMix64, V3};
+use crate::scene::particles::MAX_COORD;
 use crate::scene::{SceneError, Wall};
 use std::collections::HashMap;
 
@@ -102,8 +102,11 @@ impl Region {
                 }
                 let tris: Vec<[V3; 3]> = tris.iter().map(|tr| tr.map(|v| v * scale + shift)).collect();
                 // Every vertex, scaled and placed, must be a place a run can reach (B13; a NaN in the file too).
-                if let Some((k, v)) =
-                    tris.iter().flatten().enumerate().find(|(_, v)| !(v.is_finite() && v.abs().max_element() <= MAX_COORD))
+                if let Some((k, v)) = tris
+                    .iter()
+                    .flatten()
+                    .enumerate()
+                    .find(|(_, v)| !(v.is_finite() && v.abs().max_element() <= MAX_COORD))
                 {
                     return Err(t.err(
                         "file",

@@ -6,8 +6,8 @@
 //! with every crate version.
 
 use super::keys::Tbl;
-use crate::scene::locate::range_message;
 use crate::math::SplitMix64;
+use crate::scene::locate::range_message;
 use crate::scene::SceneError;
 
 /// A checked size distribution of radii (m).
@@ -335,7 +335,10 @@ pub(crate) fn parse_size(parent: &Tbl, key: &'static str) -> Result<Option<SizeD
         let bad = if lo < p { lo } else { hi };
         return Err(t.err(
             "",
-            format!("{} (this distribution gives radii in [{lo:e}, {hi:e}] m)", range_message("radius", bad, p, q, "m")),
+            format!(
+                "{} (this distribution gives radii in [{lo:e}, {hi:e}] m)",
+                range_message("radius", bad, p, q, "m")
+            ),
         ));
     }
     Ok(Some(d))
@@ -703,6 +706,7 @@ mod tests {
             name: "t",
             dir: std::path::Path::new("."),
             inputs: Default::default(),
+            memory_check: false,
         };
         let d = parse_size(&Tbl::new(&ctx, &t, vec![]), "size").unwrap().unwrap();
         let SizeDist::Discrete { number_fractions, .. } = &d else { panic!() };
