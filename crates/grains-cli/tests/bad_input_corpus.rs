@@ -156,3 +156,36 @@ fn scenes_at_the_edges_of_the_accepted_ranges_give_finite_stats() {
     }
     let _ = std::fs::remove_dir_all(&tmp);
 }
+
+/// B11 through the binary: the time step the refusal of the corpus's tiny-restitution case suggests
+/// is itself accepted, and the run completes.
+#[test]
+fn the_time_step_a_refusal_suggests_runs() {
+    let case = corpus().join("03-b11-tiny-restitution-time-step.toml");
+    let text = std::fs::read_to_string(&case).unwrap();
+    let tmp = std::env::temp_dir().join(format!("grains-b11-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let run = |file: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_grains"))
+            .arg("run")
+            .arg(file)
+            .arg("--out")
+            .arg(tmp.join("out"))
+            .current_dir(&tmp)
+            .output()
+            .unwrap()
+    };
+    let r = run(&case);
+    let e = String::from_utf8_lossy(&r.stderr).into_owned();
+    assert_eq!(r.status.code(), Some(2), "{e}");
+    let at = e.find("use Δt ≤ ").expect("a suggestion") + "use Δt ≤ ".len();
+    let suggested: f64 = e[at..].split_whitespace().next().unwrap().parse().unwrap();
+    assert!(suggested > 0.0 && suggested < 1e-3, "{e}");
+    let line = text.lines().find(|l| l.starts_with("time_step")).unwrap();
+    let fixed = tmp.join("fixed.toml");
+    std::fs::write(&fixed, text.replacen(line, &format!("time_step = {suggested:e}"), 1)).unwrap();
+    let r = run(&fixed);
+    assert_eq!(r.status.code(), Some(0), "Δt = {suggested:e} s: {}", String::from_utf8_lossy(&r.stderr));
+    let _ = std::fs::remove_dir_all(&tmp);
+}

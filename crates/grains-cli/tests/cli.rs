@@ -50,14 +50,26 @@ fn expect_error(from: &str, to: &str, line: usize, key: &str, words: &str) {
 
 #[test]
 fn bad_scenes_name_file_line_key_and_write_nothing() {
-    expect_error("sliding_friction = 0.3", "sliding_friction = 0.3\nfriction = 1", 12, "friction", "unknown key `friction`");
+    expect_error(
+        "sliding_friction = 0.3",
+        "sliding_friction = 0.3\nfriction = 1",
+        12,
+        "friction",
+        "unknown key `friction`",
+    );
     expect_error("steps = 10", "steps = \"ten\"", 3, "simulation.steps", "wants a whole number");
     expect_error("radius = 0.01\n", "", 13, "particle.radius", "required key `radius` is missing");
     expect_error("radius = 0.01", "radius = -0.01", 14, "particle[0].radius", "> 0");
     expect_error("density = 1000.0", "density = 0.0", 8, "material[0].density", "outside [1e-6, 1e20]");
     expect_error("normal_stiffness = 1e4", "normal_stiffness = -1.0", 9, "material[0].normal_stiffness", "> 0");
     expect_error("restitution = 0.9", "restitution = 1.5", 10, "material[0].restitution", "[0, 1]");
-    expect_error("sliding_friction = 0.3", "sliding_friction = -0.3", 11, "material[0].sliding_friction", "outside [0, 1e6]");
+    expect_error(
+        "sliding_friction = 0.3",
+        "sliding_friction = -0.3",
+        11,
+        "material[0].sliding_friction",
+        "outside [0, 1e6]",
+    );
     expect_error(
         "sliding_friction = 0.3",
         "sliding_friction = 0.3\nrolling_friction = -1.0",
