@@ -315,7 +315,7 @@ pub(crate) fn check(t: &Tbl, label: &str, materials: &[Material]) -> Result<Pour
             // The number of particles that mass means, at the mean particle mass.
             let mean_mass = density * 4.0 / 3.0 * std::f64::consts::PI * size.moment(3);
             let n = m / mean_mass;
-            if !(n <= MAX_PARTICLES as f64) {
+            if n.is_nan() || n > MAX_PARTICLES as f64 {
                 return Err(t.err(
                     "mass",
                     format!(

@@ -115,7 +115,7 @@ pub(crate) fn read(
             ("velocity", r.velocity[k], MAX_SPEED, "m/s"),
             ("angular velocity", r.angular_velocity[k], MAX_SPIN, "rad/s"),
         ] {
-            if let Some(x) = v.iter().find(|x| !(x.abs() <= max)) {
+            if let Some(x) = v.iter().find(|x| x.is_nan() || x.abs() > max) {
                 return Err(row(format!("{name} {v:?}: {}", range_message(name, *x, -max, max, unit))));
             }
         }
