@@ -7,6 +7,7 @@
 pub mod create;
 mod locate;
 pub mod materials;
+pub mod memory;
 pub mod output;
 pub mod particles;
 pub mod simulation;
@@ -31,7 +32,14 @@ pub const TUTORIAL_TOML: &str = include_str!("../../../../examples/tutorial.toml
 pub fn scene_help() -> &'static str {
     static HELP: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     HELP.get_or_init(|| {
-        let mut s = String::from("grains scene files (TOML). SI units throughout. Keys marked * are required.\n\n");
+        let mut s = String::from(
+            "grains scene files (TOML). SI units throughout. Keys marked * are required.\n\
+             Ranges (a value outside one is refused, so that no run meets inf or NaN): radii 1e-9 to 1e3 m;\n\
+             coordinates, sizes and amplitudes within ±1e9 m; speeds within ±1e5 m/s; spins within ±1e8 rad/s;\n\
+             densities 1e-6 to 1e20 kg/m³; stiffnesses and Young's moduli up to 1e20 (N/m, Pa); friction and\n\
+             damping coefficients up to 1e6; gravity within ±1e9 m/s²; steps up to 1e12 and steps × time_step\n\
+             up to 1e12 s; at most 50,000,000 particles, and no more than the memory allows (about 1.3 kB each).\n\n",
+        );
         for part in [
             simulation::HELP,
             materials::HELP,
@@ -167,16 +175,40 @@ pub struct Scene {
 impl Scene {
     /// Read and check a scene file.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        Scene::load_with(path, true)
+    }
+
+    /// Read the scene copy of a run folder for post-processing: the same checks, but not whether
+    /// this machine has the memory to run it again.
+    pub fn load_run_copy(path: &Path) -> Result<Scene, SceneError> {
+        Scene::load_with(path, false)
+    }
+
+    fn load_with(path: &Path, memory_check: bool) -> Result<Scene, SceneError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
-            file: name.clone(),
-            line: None,
-            column: None,
-            key: String::new(),
-            message: format!("cannot read the scene file: {e}"),
-        })?;
+        let whole =
+            |line, column, message| SceneError { file: name.clone(), line, column, key: String::new(), message };
+        let bytes = std::fs::read(path).map_err(|e| whole(None, None, format!("cannot read the scene file: {e}")))?;
+        let text = match String::from_utf8(bytes) {
+            Ok(t) => t,
+            Err(e) => {
+                // Name where the text stops being UTF-8, so that the user can find the stray bytes.
+                let good = e.utf8_error().valid_up_to();
+                let bytes = e.as_bytes();
+                let (l, c) = locate::line_col(std::str::from_utf8(&bytes[..good]).unwrap_or(""), good);
+                return Err(whole(
+                    Some(l),
+                    Some(c),
+                    format!(
+                        "the file is not UTF-8 text (byte 0x{:02x} at line {l}, column {c}): a scene is a TOML text \
+                         file, and this one is binary data or in another encoding",
+                        bytes[good]
+                    ),
+                ));
+            }
+        };
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Scene::parse_in(&text, &name, &dir)
+        Scene::parse_checked(&text, &name, &dir, memory_check)
     }
 
     /// The built-in tutorial case.
@@ -191,8 +223,35 @@ impl Scene {
 
     /// Parse and check scene text whose file names (STL meshes, particle files) are relative to `dir`.
     pub fn parse_in(text: &str, name: &str, dir: &Path) -> Result<Scene, SceneError> {
+        Scene::parse_checked(text, name, dir, true)
+    }
+
+    fn parse_checked(text: &str, name: &str, dir: &Path, memory_check: bool) -> Result<Scene, SceneError> {
+        if text.trim().is_empty() {
+            return Err(SceneError {
+                file: name.to_string(),
+                line: Some(1),
+                column: None,
+                key: "simulation".into(),
+                message: "the scene file is empty: it needs at least a [simulation] table (time_step, steps), \
+                          a [[material]] and some particles (see `grains help scene` or examples/tutorial.toml)"
+                    .into(),
+            });
+        }
+        if let Some(at) = text.find('\0') {
+            let (l, c) = locate::line_col(text, at);
+            return Err(SceneError {
+                file: name.to_string(),
+                line: Some(l),
+                column: Some(c),
+                key: String::new(),
+                message: format!(
+                    "the file holds a NUL byte at line {l}, column {c}: it is binary data, not a TOML scene"
+                ),
+            });
+        }
         let file: SceneFile = toml::from_str(text).map_err(|e| serde_error(text, name, &e))?;
-        check(&Ctx { text, name, dir, inputs: Default::default() }, file)
+        check(&Ctx { text, name, dir, inputs: Default::default(), memory_check }, file)
     }
 
     /// The scene text for a run folder whose `inputs/` holds a copy of each input file: every
@@ -257,6 +316,26 @@ impl Scene {
         }
         walk(doc.as_item_mut(), &names);
         (doc.to_string(), names.into_iter().map(|(_, p, n)| (p, n)).collect())
+    }
+
+    /// `file:line:column` of a key of the scene text, e.g. `["simulation", "time_step"]`, for messages
+    /// about the scene made after it was read (the file name alone when the key is not written).
+    pub fn key_position(&self, keys: &[&str]) -> String {
+        let ctx = Ctx {
+            text: &self.source_text,
+            name: &self.source_name,
+            dir: Path::new("."),
+            inputs: Default::default(),
+            memory_check: false,
+        };
+        let path: Vec<locate::Seg> = keys.iter().map(|k| locate::Seg::Key(k)).collect();
+        match ctx.locate(&path) {
+            Some(off) => {
+                let (l, c) = locate::line_col(&self.source_text, off);
+                format!("{}:{l}:{c}", self.source_name)
+            }
+            None => self.source_name.clone(),
+        }
     }
 
     /// The Verlet-list skin, m: `neighbour_skin` × the smallest radius now or to be poured (an
@@ -340,6 +419,23 @@ fn check(ctx: &Ctx, f: SceneFile) -> Result<Scene, SceneError> {
         ));
     }
     let pours = create::check_pours(ctx, &f.pours, &materials)?;
+    // Everything the run will hold at once: the particles now and every one the pours may add.
+    let poured: u64 = pours.iter().map(|p| p.most_particles()).fold(0, u64::saturating_add);
+    let total = (particles.radius.len() as u64).saturating_add(poured);
+    if poured > 0 {
+        if total > particles::MAX_PARTICLES as u64 {
+            return Err(ctx.err(
+                &[locate::Seg::Key("pour")],
+                format!(
+                    "the particles listed and poured come to {total}; at most {} (pour fewer: lower `count` or `mass`)",
+                    particles::MAX_PARTICLES
+                ),
+            ));
+        }
+        memory::check(ctx, &[locate::Seg::Key("pour")], total)?;
+    } else {
+        memory::check(ctx, &[locate::Seg::Key("particle")], total)?;
+    }
     let outlets = create::check_outlets(ctx, &f.outlets)?;
     check_jkr_reach(ctx, &sim, &materials, &pairs, &particles, &pours)?;
     check_periodic(ctx, &sim, &particles, &pours)?;
