@@ -1,7 +1,8 @@
 //! The `grains` command line.
 
 use clap::{Args, FromArgMatches, Parser, Subcommand};
-use grains_core::run::{run_scene, RunOptions};
+use grains_core::output::folder::FolderMode;
+use grains_core::run::{run_scene_in, RunOptions};
 use grains_core::{RunError, Scene};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -50,8 +51,14 @@ struct RunArgs {
     /// Scene file (TOML). Without one, the built-in tutorial case (examples/tutorial.toml) runs.
     scene: Option<PathBuf>,
     /// Run folder [default: the scene file's name without extension, in the current directory].
+    /// It must be new or empty, unless --force is given.
     #[arg(long, short)]
     out: Option<PathBuf>,
+    /// Replace an earlier grains run in the folder: first remove the files its manifest
+    /// (DIR/.grains-manifest) lists, and its plots/, render/, blender/ and view.py. Files grains did
+    /// not write stay; a run that would overwrite one is refused.
+    #[arg(long)]
+    force: bool,
     /// Run even when the time step exceeds the stability limit.
     #[arg(long)]
     allow_unstable: bool,
@@ -116,9 +123,11 @@ fn run(a: &RunArgs) -> ExitCode {
         }
     };
     let every = (scene.steps / 200).max(1);
-    let result = run_scene(
+    let mode = if a.force { FolderMode::Force } else { FolderMode::New };
+    let result = run_scene_in(
         &scene,
         &dir,
+        mode,
         RunOptions {
             allow_unstable: a.allow_unstable,
             progress: if tty { Some(&mut on_progress) } else { None },
@@ -146,7 +155,7 @@ fn run(a: &RunArgs) -> ExitCode {
             grains_core::warn!("error: {e}");
             return ExitCode::from(match e {
                 RunError::Scene(_) | RunError::Unstable(_) => 2,
-                RunError::Io { .. } => 2,
+                RunError::Io { .. } | RunError::Folder(_) => 2,
                 RunError::Physics(_) => 3,
             });
         }

@@ -1,7 +1,8 @@
 //! Wall time of the tutorial case, 30000 steps with all its files (motion_data.txt, 300 VTK and VTP
 //! frames, stats.csv). Target: under 0.1 s in a release build. `cargo bench -p grains-core --bench tutorial`.
 
-use grains_core::run::{run_scene, RunOptions};
+use grains_core::output::folder::FolderMode;
+use grains_core::run::{run_scene_in, RunOptions};
 use grains_core::Scene;
 use std::time::Instant;
 
@@ -11,9 +12,11 @@ fn main() {
     let mut times = Vec::new();
     for _ in 0..7 {
         let t = Instant::now();
-        run_scene(
+        // Each run replaces the one before it in the same folder.
+        run_scene_in(
             &scene,
             &dir,
+            FolderMode::Force,
             RunOptions { allow_unstable: false, progress: None, progress_every: 1, warn: &mut |_| {} },
         )
         .expect("tutorial runs");

@@ -38,6 +38,10 @@ pub enum RunError {
     Io { what: String, source: std::io::Error },
     #[error("{0}")]
     Unstable(String),
+    /// The run folder cannot be used as it is: in use by another run, holding an earlier run or
+    /// files grains did not write ([`crate::output::folder::claim`]).
+    #[error("{0}")]
+    Folder(String),
 }
 
 impl RunError {

@@ -1,6 +1,7 @@
 //! Running a scene into a run folder: checks, the step loop, observers, the run log.
 
 use crate::error::RunError;
+use crate::output::folder::{claim, FolderMode};
 use crate::output::run_dir::RunWriter;
 use crate::scene::Scene;
 use crate::sim::{Simulation, TimeStepLimits};
@@ -81,10 +82,17 @@ pub fn floor_digits(x: f64, digits: i32) -> f64 {
     }
 }
 
-/// Run `scene` into folder `dir`.
+/// Run `scene` into folder `dir`, which must be new or empty ([`FolderMode::New`]).
 pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSummary, RunError> {
+    run_scene_in(scene, dir, FolderMode::New, opts)
+}
+
+/// Run `scene` into folder `dir`, claimed in `mode` ([`claim`]) once the scene's checks have passed,
+/// so that a refused scene touches no folder.
+pub fn run_scene_in(scene: &Scene, dir: &Path, mode: FolderMode, opts: RunOptions) -> Result<RunSummary, RunError> {
     check_time_step(scene, opts.allow_unstable, opts.warn)?;
-    let mut writer = RunWriter::create(dir, scene)?;
+    let folder = claim(dir, mode)?;
+    let mut writer = RunWriter::create(folder, scene)?;
     let mut sim = Simulation::new(scene);
     let start = Instant::now();
     let mut progress = opts.progress;

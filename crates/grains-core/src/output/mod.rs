@@ -11,10 +11,13 @@
 //!   network: a line between the centres of each touching pair, with its forces, overlap and sliding.
 //! - `stats.csv` — per-step statistics (energies, speeds, contacts).
 //! - `scene.toml` — a copy of the scene; `run.log` — version, wall time, steps/s.
+//! - `.grains.lock` and `.grains-manifest` — the folder's lock and the list of everything the run
+//!   wrote ([`folder`]): a folder holds one run, and `--force` removes only what grains wrote.
 //!
 //! Every file is written to a temporary name and renamed, so no reader ever sees half a file.
 
 pub mod atomic;
+pub mod folder;
 pub mod legacy_vtk;
 pub mod motion;
 pub mod pyfloat;

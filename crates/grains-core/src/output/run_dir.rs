@@ -1,6 +1,7 @@
 //! The run folder writer: every observer of a run, driven once per step.
 
 use super::atomic::{write_atomic, AtomicFile};
+use super::folder::RunFolder;
 use super::{legacy_vtk, motion, pyfloat, vtp};
 
 use crate::error::RunError;
@@ -8,7 +9,7 @@ use crate::frame::Frame;
 use crate::scene::{OutputSettings, Scene};
 use crate::sim::Simulation;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Header of `stats.csv` (units: s, J, J, J, m/s, m/s, rad/s, rad/s, count, count, m, count, count, kg):
 /// the last three are the particles poured so far, and those removed by outlets and their mass.
@@ -113,7 +114,9 @@ impl FileWriter {
 
 /// Writes a run folder (layout in [`crate::output`]).
 pub struct RunWriter {
-    dir: PathBuf,
+    /// The claimed folder: its lock, held while the writer lives, and its manifest, which lists every
+    /// file before it is created.
+    folder: RunFolder,
     settings: OutputSettings,
     steps: u64,
     motion: Option<AtomicFile>,
@@ -149,55 +152,39 @@ fn io(what: String) -> impl FnOnce(std::io::Error) -> RunError {
     move |e| RunError::io(what, e)
 }
 
-/// Remove frame files a previous run left in the same folder (they would mix with this run's).
-fn remove_stale(dir: &Path, prefix: &str, ext: &str) {
-    if let Ok(rd) = std::fs::read_dir(dir) {
-        for e in rd.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            if name.starts_with(prefix) && name.ends_with(ext) {
-                let _ = std::fs::remove_file(e.path());
-            }
-        }
-    }
-}
-
 impl RunWriter {
-    /// Create the run folder and its files for `scene`.
-    pub fn create(dir: &Path, scene: &Scene) -> Result<RunWriter, RunError> {
+    /// Create the files of `scene` in the claimed run folder ([`super::folder::claim`]).
+    pub fn create(mut folder: RunFolder, scene: &Scene) -> Result<RunWriter, RunError> {
+        let dir = folder.dir().to_path_buf();
         let d = dir.display();
-        std::fs::create_dir_all(dir).map_err(io(format!("cannot create the output folder {d}")))?;
         // The scene as run, with the files it names copied into inputs/ so the folder stands alone.
         let (text, copies) = scene.relocated();
         if !copies.is_empty() {
-            let inputs = dir.join("inputs");
-            std::fs::create_dir_all(&inputs).map_err(io(format!("cannot create {}", inputs.display())))?;
+            folder.create_dir("inputs")?;
             for (src, name) in copies {
                 let bytes = std::fs::read(&src).map_err(io(format!("cannot read {}", src.display())))?;
-                write_atomic(&inputs.join(&name), &bytes).map_err(io(format!("cannot write inputs/{name}")))?;
+                let path = folder.record(&format!("inputs/{name}"))?;
+                write_atomic(&path, &bytes).map_err(io(format!("cannot write inputs/{name}")))?;
             }
         }
-        write_atomic(&dir.join("scene.toml"), text.as_bytes())
-            .map_err(io(format!("cannot write into the output folder {d}")))?;
+        let path = folder.record("scene.toml")?;
+        write_atomic(&path, text.as_bytes()).map_err(io(format!("cannot write into the output folder {d}")))?;
         let s = scene.output.clone();
         if s.vtk {
-            let o = dir.join("output");
-            std::fs::create_dir_all(&o).map_err(io(format!("cannot create {}", o.display())))?;
-            remove_stale(&o, "ptcl_", ".vtk");
+            folder.create_dir("output")?;
         }
         if s.vtp {
             for sub in ["particles", "walls", "contacts"] {
                 if sub == "contacts" && !s.contacts {
                     continue;
                 }
-                let o = dir.join(sub);
-                std::fs::create_dir_all(&o).map_err(io(format!("cannot create {}", o.display())))?;
-                remove_stale(&o, sub, ".vtp");
+                folder.create_dir(sub)?;
             }
         }
         // Pours make more particles later: then every row names its particle.
         let n = if scene.pours.is_empty() { scene.n_particles() } else { usize::MAX };
         let motion = if s.motion {
-            let path = dir.join("motion_data.txt");
+            let path = folder.record("motion_data.txt")?;
             let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
             f.write_all(motion::header(n, s.motion_velocities).as_bytes())
                 .map_err(io(format!("cannot write {}", path.display())))?;
@@ -206,7 +193,7 @@ impl RunWriter {
             None
         };
         let stats = if s.stats {
-            let path = dir.join("stats.csv");
+            let path = folder.record("stats.csv")?;
             let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
             f.write_all(STATS_HEADER.as_bytes()).map_err(io(format!("cannot write {}", path.display())))?;
             Some(f)
@@ -214,7 +201,7 @@ impl RunWriter {
             None
         };
         let walls_csv = if s.stats && !scene.walls.is_empty() {
-            let path = dir.join("walls.csv");
+            let path = folder.record("walls.csv")?;
             let mut f = AtomicFile::create(&path).map_err(io(format!("cannot create {}", path.display())))?;
             f.write_all(walls_header(scene).as_bytes()).map_err(io(format!("cannot write {}", path.display())))?;
             Some(f)
@@ -222,7 +209,7 @@ impl RunWriter {
             None
         };
         Ok(RunWriter {
-            dir: dir.to_path_buf(),
+            folder,
             settings: s,
             steps: scene.steps,
             motion,
@@ -348,25 +335,28 @@ impl RunWriter {
         let p = &sim.world.particles;
         if self.settings.vtk && legacy {
             let name = legacy_vtk::file_name(k, self.width);
+            let path = self.folder.record(&format!("output/{name}"))?;
             let mut buf = self.files.buffer();
             legacy_vtk::encode(&mut buf, k, sim.step, time, p);
-            let needs = self.files.send(self.dir.join("output").join(&name), buf)?;
+            let needs = self.files.send(path, buf)?;
             self.vtk_entries.push(time, name, needs);
         }
         if self.settings.vtp {
             sim.fill_frame(&mut self.frame);
             let width = self.width;
             let name = format!("particles_{k:0width$}.vtp");
+            let path = self.folder.record(&format!("particles/{name}"))?;
             let mut buf = self.files.buffer();
             vtp::encode_particles_vtp(&self.frame, self.settings.vtp_compress, &mut buf);
-            let needs = self.files.send(self.dir.join("particles").join(&name), buf)?;
+            let needs = self.files.send(path, buf)?;
             self.vtp_entries.push(time, format!("particles/{name}"), needs);
             if self.settings.contacts {
                 sim.fill_contacts(&mut self.contacts);
                 let cname = format!("contacts_{k:0width$}.vtp");
+                let path = self.folder.record(&format!("contacts/{cname}"))?;
                 let mut buf = self.files.buffer();
                 vtp::encode_contacts_vtp(&self.contacts, self.settings.vtp_compress, &mut buf);
-                let needs = self.files.send(self.dir.join("contacts").join(&cname), buf)?;
+                let needs = self.files.send(path, buf)?;
                 self.contact_entries.push(time, format!("contacts/{cname}"), needs);
             }
             if !self.scene_walls.walls.is_empty() {
@@ -387,10 +377,12 @@ impl RunWriter {
                     let (lo, hi) = self.wall_region.unwrap_or(([0.0; 3], [0.0; 3]));
                     let wname =
                         if self.walls_move { format!("walls_{k:0width$}.vtp") } else { "walls_still.vtp".to_string() };
+                    let rel = format!("walls/{wname}");
+                    let path = self.folder.record(&rel)?;
                     let mut buf = self.files.buffer();
                     vtp::encode_walls_vtp(&self.scene_walls.wall_shapes_at(time), lo, hi, &mut buf);
-                    self.wall_needs = self.files.send(self.dir.join("walls").join(&wname), buf)?;
-                    self.wall_file = format!("walls/{wname}");
+                    self.wall_needs = self.files.send(path, buf)?;
+                    self.wall_file = rel;
                 }
                 self.wall_entries.push(time, self.wall_file.clone(), self.wall_needs);
             }
@@ -405,24 +397,24 @@ impl RunWriter {
         Ok(())
     }
 
-    fn write_series(&self) -> Result<(), RunError> {
+    fn write_series(&mut self) -> Result<(), RunError> {
         let written = self.files.written();
         if self.settings.vtk {
-            let path = self.dir.join("output").join("ptcl.vtk.series");
+            let path = self.folder.record("output/ptcl.vtk.series")?;
             write_atomic(&path, legacy_vtk::series_json(self.vtk_entries.listed(written)).as_bytes())
                 .map_err(io(format!("cannot write {}", path.display())))?;
         }
         if self.settings.vtp {
-            let path = self.dir.join("particles.pvd");
+            let path = self.folder.record("particles.pvd")?;
             vtp::write_pvd(&path, self.vtp_entries.listed(written))
                 .map_err(io(format!("cannot write {}", path.display())))?;
             if !self.wall_entries.is_empty() {
-                let path = self.dir.join("walls.pvd");
+                let path = self.folder.record("walls.pvd")?;
                 vtp::write_pvd(&path, self.wall_entries.listed(written))
                     .map_err(io(format!("cannot write {}", path.display())))?;
             }
             if self.settings.contacts {
-                let path = self.dir.join("contacts.pvd");
+                let path = self.folder.record("contacts.pvd")?;
                 vtp::write_pvd(&path, self.contact_entries.listed(written))
                     .map_err(io(format!("cannot write {}", path.display())))?;
             }
@@ -446,7 +438,7 @@ impl RunWriter {
             f.commit().map_err(io("cannot write stats.csv".into()))?;
         }
         self.write_series()?;
-        let path = self.dir.join("run.log");
+        let path = self.folder.record("run.log")?;
         write_atomic(&path, log.as_bytes()).map_err(io(format!("cannot write {}", path.display())))
     }
 }
