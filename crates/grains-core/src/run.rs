@@ -123,7 +123,7 @@ pub fn run_scene_in(scene: &Scene, dir: &Path, mode: FolderMode, opts: RunOption
                 }
             }
             writer.observe(&sim)?;
-            if sim.step % every == 0 {
+            if sim.step.is_multiple_of(every) {
                 if let Some(p) = progress.as_mut() {
                     p(sim.step);
                 }

@@ -373,12 +373,12 @@ impl Simulation {
     pub fn handle_events(&mut self) -> Result<(), PhysicsError> {
         let t = self.time();
         let step = self.step;
-        if self.outlets.iter().any(|o| step % o.every == 0) {
+        if self.outlets.iter().any(|o| step.is_multiple_of(o.every)) {
             let p = &self.world.particles;
             let mut remove = vec![false; p.len()];
             let mut any = false;
             for (k, o) in self.outlets.iter().enumerate() {
-                if step % o.every != 0 {
+                if !step.is_multiple_of(o.every) {
                     continue;
                 }
                 for (i, gone) in remove.iter_mut().enumerate() {

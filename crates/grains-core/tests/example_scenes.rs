@@ -30,7 +30,7 @@ fn run(sim: &mut Simulation, steps: u64, mut f: impl FnMut(&Simulation)) {
     sim.compute_forces().unwrap();
     for _ in 0..steps {
         sim.step().unwrap_or_else(|e| panic!("{e}"));
-        if sim.step % 10 == 0 {
+        if sim.step.is_multiple_of(10) {
             sim.handle_events().unwrap_or_else(|e| panic!("{e}"));
         }
         f(sim);

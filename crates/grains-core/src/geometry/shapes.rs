@@ -120,7 +120,7 @@ fn closest_on_patch(s: &Shape, p: u32, x: V3) -> Option<(V3, V3)> {
         Shape::Plane { normal } => Some((x - x.dot(*normal) * *normal, *normal)),
         Shape::Box { half } => {
             let axis = (p / 2) as usize;
-            let sign = if p % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if p.is_multiple_of(2) { 1.0 } else { -1.0 };
             let mut q = x.clamp(-*half, *half);
             q[axis] = sign * half[axis];
             let mut n = V3::ZERO;

@@ -256,7 +256,7 @@ impl RunWriter {
         let time = sim.time();
         let s = &self.settings;
         if let Some(f) = self.motion.as_mut() {
-            if step % s.motion_every == 0 || step == self.steps {
+            if step.is_multiple_of(s.motion_every) || step == self.steps {
                 motion::push_rows(
                     &mut self.text,
                     step,
@@ -272,7 +272,7 @@ impl RunWriter {
             }
         }
         if let Some(f) = self.stats.as_mut() {
-            if step % s.stats_every == 0 || step == self.steps {
+            if step.is_multiple_of(s.stats_every) || step == self.steps {
                 let st = sim.stats();
                 let t = &mut self.stats_text;
                 let _ = write!(t, "{step},");
@@ -303,7 +303,7 @@ impl RunWriter {
             }
         }
         if let Some(f) = self.walls_csv.as_mut() {
-            if step % s.stats_every == 0 || step == self.steps {
+            if step.is_multiple_of(s.stats_every) || step == self.steps {
                 let t = &mut self.walls_text;
                 let _ = write!(t, "{step},");
                 pyfloat::push(t, time);
@@ -322,7 +322,7 @@ impl RunWriter {
         }
         // Frames at the multiples of output_frequency, and the end state in the .vtp series; the legacy
         // series keeps the tutorial's layout (formats.md: iterations / output_frequency files).
-        let regular = step % s.output_frequency == 0 && step < self.steps;
+        let regular = step.is_multiple_of(s.output_frequency) && step < self.steps;
         if regular || step == self.steps {
             self.write_frame(sim, regular)?;
         }

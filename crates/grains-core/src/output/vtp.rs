@@ -1063,7 +1063,7 @@ fn read_block(data: &[u8], offset: usize, expect: usize, h: Header, compressed: 
 
 fn convert(raw: &[u8], t: &str) -> Result<Values, VtpError> {
     let size = type_size(t).ok_or_else(|| VtpError(format!("type `{t}` is not supported")))?;
-    if raw.len() % size != 0 {
+    if !raw.len().is_multiple_of(size) {
         return err(format!("{} bytes is not a whole number of {t} values", raw.len()));
     }
     macro_rules! ints {
