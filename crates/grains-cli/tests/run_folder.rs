@@ -169,7 +169,7 @@ fn b2_a_second_run_is_refused_and_force_leaves_only_the_new_run() {
     let out = grains(&["run", "short.toml", "--out", "run"], &d);
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("run") && err.contains("already holds a grains run") && err.contains("--force"), "{err}");
+    assert!(err.contains("the run folder run already holds a grains run") && err.contains("--force"), "{err}");
     assert!(snapshot(&run) == before, "a refused run changed the folder");
 
     let out = grains(&["run", "short.toml", "--out", "run", "--force"], &d);
