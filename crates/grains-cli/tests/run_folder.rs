@@ -230,6 +230,14 @@ fn b3_a_run_never_overwrites_the_users_own_files() {
         want.sort();
         assert_eq!(now.into_keys().collect::<Vec<_>>(), want);
     }
+    let out = grains(&["run", "other.toml", "--out", "."], &e);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("already holds a grains run (")
+            && err.contains("beside files grains did not write (data/, other.toml)"),
+        "{err}"
+    );
 
     // The home folder is never a run folder, even empty of the run's names and with --force.
     let h = temp("b3-home");

@@ -32,7 +32,8 @@ pub const MANIFEST: &str = ".grains-manifest";
 pub const MANIFEST_HEADER: &str = "# grains run folder manifest, version 1";
 
 /// The names a grains run writes at the top of its folder (folders end in `/`). A file of one of
-/// these names (or its temporary name) that the manifest does not list is never overwritten.
+/// these names (or its temporary name) that the manifest does not list is never overwritten. A new
+/// kind of file at the top of the folder must be added here, and listed with [`RunFolder::record`].
 pub const RUN_NAMES: &[&str] = &[
     "scene.toml",
     "run.log",
@@ -318,22 +319,31 @@ fn prepare(dir: &Path, mode: FolderMode) -> Result<(File, HashSet<String>), RunE
     let open_err = |e| RunError::io(format!("cannot write the run folder's manifest {}", manifest_path.display()), e);
     match mode {
         FolderMode::New => {
-            if !found.is_empty() {
-                let others: Vec<String> = found.iter().filter(|n| *n != MANIFEST).cloned().collect();
-                return Err(RunError::Folder(if manifest.is_some() {
-                    format!(
-                        "the run folder {d} already holds a grains run ({}); pass --force to replace it \
-                         (grains then removes only what that run wrote), or choose another folder with --out",
-                        if others.is_empty() { MANIFEST.to_string() } else { some_of(&others) }
-                    )
+            if let Some(listed) = &manifest {
+                let listed: HashSet<String> = listed.iter().cloned().collect();
+                let (run, others): (Vec<String>, Vec<String>) = found
+                    .iter()
+                    .filter(|n| *n != MANIFEST)
+                    .cloned()
+                    .partition(|n| covers(&listed, n) || POST_NAMES.contains(&n.as_str()));
+                let beside = if others.is_empty() {
+                    String::new()
                 } else {
-                    format!(
-                        "the run folder {d} holds files grains did not write ({}); choose a new or empty \
-                         folder with --out (--force runs beside them but replaces only an earlier grains run: \
-                         it never removes or overwrites a file grains did not write)",
-                        some_of(&found)
-                    )
-                }));
+                    format!(", beside files grains did not write ({}), which --force leaves in place", some_of(&others))
+                };
+                return Err(RunError::Folder(format!(
+                    "the run folder {d} already holds a grains run ({}){beside}; pass --force to replace it \
+                     (grains then removes only what that run wrote), or choose another folder with --out",
+                    if run.is_empty() { MANIFEST.to_string() } else { some_of(&run) }
+                )));
+            }
+            if !found.is_empty() {
+                return Err(RunError::Folder(format!(
+                    "the run folder {d} holds files grains did not write ({}); choose a new or empty \
+                     folder with --out (--force runs beside them but replaces only an earlier grains run: \
+                     it never removes or overwrites a file grains did not write)",
+                    some_of(&found)
+                )));
             }
         }
         FolderMode::Resume => {

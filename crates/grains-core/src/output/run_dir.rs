@@ -236,6 +236,12 @@ impl RunWriter {
         })
     }
 
+    /// The claimed run folder: a writer of other files in it (checkpoints) lists each with
+    /// [`RunFolder::record`] before creating it.
+    pub fn folder_mut(&mut self) -> &mut RunFolder {
+        &mut self.folder
+    }
+
     /// The first step after `step` at which [`RunWriter::observe`] writes anything.
     pub fn next_observation(&self, step: u64) -> u64 {
         use crate::run::next_multiple;
