@@ -1,6 +1,7 @@
 //! The `grains` command line.
 
 use clap::{Args, FromArgMatches, Parser, Subcommand};
+use grains_core::output::folder::FolderMode;
 use grains_core::run::{run_scene, RunOptions};
 use grains_core::{RunError, Scene};
 use std::io::IsTerminal;
@@ -50,8 +51,14 @@ struct RunArgs {
     /// Scene file (TOML). Without one, the built-in tutorial case (examples/tutorial.toml) runs.
     scene: Option<PathBuf>,
     /// Run folder [default: the scene file's name without extension, in the current directory].
+    /// It must be new or empty, unless --force is given.
     #[arg(long, short)]
     out: Option<PathBuf>,
+    /// Replace an earlier grains run in the folder: first remove the files its manifest
+    /// (DIR/.grains-manifest) lists, and its plots/, render/, blender/ and view.py. Files grains did
+    /// not write stay; a run that would overwrite one is refused.
+    #[arg(long)]
+    force: bool,
     /// Run even when the time step exceeds the stability limit.
     #[arg(long)]
     allow_unstable: bool,
@@ -149,6 +156,11 @@ fn run(a: &RunArgs) -> ExitCode {
     };
     let mut on_status = |line: &str| grains_core::warn!("{line}");
     let every = (scene.steps / 200).max(1);
+    let mode = match (&a.resume, a.force) {
+        (Some(_), _) => FolderMode::Resume,
+        (None, true) => FolderMode::Force,
+        (None, false) => FolderMode::New,
+    };
     grains_core::run::catch_interrupts();
     let result = run_scene(
         &scene,
@@ -160,7 +172,7 @@ fn run(a: &RunArgs) -> ExitCode {
             warn: &mut warn,
             status: if tty { None } else { Some(&mut on_status) },
             status_seconds: a.status_every,
-            resume: a.resume.is_some(),
+            mode,
             stop_at: a.stop_at,
         },
     );
@@ -193,7 +205,7 @@ fn run(a: &RunArgs) -> ExitCode {
             grains_core::warn!("error: {e}");
             return ExitCode::from(match e {
                 RunError::Scene(_) | RunError::Unstable(_) => 2,
-                RunError::Io { .. } => 2,
+                RunError::Io { .. } | RunError::Folder(_) => 2,
                 RunError::Physics(_) => 3,
                 RunError::Resume(_) => 2,
                 RunError::Interrupted { signal, .. } => (128 + signal).clamp(0, 255) as u8,

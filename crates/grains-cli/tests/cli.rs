@@ -234,7 +234,8 @@ fn physics_failures_stop_with_the_step_the_particle_and_the_cause() {
     assert_eq!(out.status.code(), Some(3), "{err}");
     // y = 0.02 − 0.005 s after s steps: overlap 0.005 m (the 50 % limit, not beyond) at step 3, 0.01 m at step 4.
     assert!(err.contains("at step 4") && err.contains("particle 0") && err.contains("exploding overlap"), "{err}");
-    assert!(std::fs::read_to_string(d.join("through/run.log")).unwrap().contains("stopped: physics failure"));
+    let log = std::fs::read_to_string(d.join("through/run.log")).unwrap();
+    assert!(log.contains("status: stopped at step 4 of 1000: physics failure at step 4"), "{log}");
     // Leaving the domain box: particle lost.
     let lost =
         GOOD.replace("steps = 10", "steps = 20000\ndomain_min = [-1.0, -0.1, -1.0]\ndomain_max = [1.0, 1.0, 1.0]");

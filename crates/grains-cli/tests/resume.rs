@@ -189,7 +189,7 @@ fn a_run_stopped_and_resumed_gives_the_files_of_the_run_in_one_go() {
 #[test]
 fn kill_9_at_ten_random_moments_and_resuming_gives_the_uninterrupted_run() {
     let d = temp("kill");
-    let full = reference(&d, &scene(6000, 250, 250));
+    let full = reference(&d, &scene(20000, 250, 250));
     // How long the whole run takes here, so the kills fall inside it.
     let t0 = Instant::now();
     ok(&grains(&["run", "drum.toml", "--out", "timed"], &d));
@@ -197,17 +197,23 @@ fn kill_9_at_ten_random_moments_and_resuming_gives_the_uninterrupted_run() {
     let mut seed = 0x9e37_79b9_7f4a_7c15u64;
     let mut kills = 0;
     let mut first = true;
-    while kills < 10 {
+    for _ in 0..40 {
+        if kills == 10 {
+            break;
+        }
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         let frac = (seed >> 11) as f64 / (1u64 << 53) as f64;
         let args: Vec<&str> =
             if first { vec!["run", "drum.toml", "--out", "killed"] } else { vec!["run", "--resume", "killed"] };
         let mut child = spawn(&args, &d);
-        std::thread::sleep(Duration::from_secs_f64(0.1 * whole + 0.4 * whole * frac));
+        std::thread::sleep(Duration::from_secs_f64(0.03 * whole + 0.09 * whole * frac));
+        // A kill counts when it lands while the run still goes.
+        if child.try_wait().unwrap().is_none() {
+            kills += 1;
+        }
         let _ = child.kill();
         let _ = child.wait();
         first = false;
-        kills += 1;
         if std::fs::read_to_string(d.join("killed/run.log")).is_ok_and(|l| l.contains("status: completed")) {
             break;
         }
@@ -220,7 +226,7 @@ fn kill_9_at_ten_random_moments_and_resuming_gives_the_uninterrupted_run() {
             break;
         }
     }
-    assert!(kills >= 5, "only {kills} kills landed inside the run");
+    assert_eq!(kills, 10, "only {kills} kills landed inside the run");
     assert_same_run(&d.join("killed"), &full);
     assert!(temporaries(&d.join("killed")).is_empty(), "{:?}", temporaries(&d.join("killed")));
     let _ = std::fs::remove_dir_all(&d);

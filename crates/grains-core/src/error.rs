@@ -44,6 +44,10 @@ pub enum RunError {
     /// A checkpoint or run folder that cannot be resumed.
     #[error("{0}")]
     Resume(String),
+    /// The run folder cannot be used as it is: in use by another run, holding an earlier run or
+    /// files grains did not write ([`crate::output::folder::claim`]).
+    #[error("{0}")]
+    Folder(String),
 }
 
 impl RunError {

@@ -1,6 +1,7 @@
 //! Running a scene into a run folder: checks, the step loop, observers, the run log.
 
 use crate::error::RunError;
+use crate::output::folder::{claim, FolderMode, RunFolder};
 use crate::output::run_dir::RunWriter;
 use crate::progress::{Eta, Status};
 use crate::scene::Scene;
@@ -45,8 +46,9 @@ pub struct RunOptions<'a> {
     pub status: Option<&'a mut dyn FnMut(&str)>,
     /// Seconds between status lines.
     pub status_seconds: f64,
-    /// Go on from the newest usable checkpoint in the run folder.
-    pub resume: bool,
+    /// How the run folder is claimed: new, replacing an earlier run (`--force`), or resumed from
+    /// its newest usable checkpoint (`--resume`).
+    pub mode: FolderMode,
     /// Stop at this step with a checkpoint, as an interruption would (to continue later).
     pub stop_at: Option<u64>,
 }
@@ -61,7 +63,7 @@ impl<'a> RunOptions<'a> {
             warn,
             status: None,
             status_seconds: 10.0,
-            resume: false,
+            mode: FolderMode::New,
             stop_at: None,
         }
     }
@@ -158,10 +160,12 @@ enum Stop {
 /// The run's simulation and writer, from the start or from the newest usable checkpoint.
 fn start_or_resume(
     scene: &Scene,
-    dir: &Path,
+    folder: RunFolder,
     resume: bool,
     warn: &mut dyn FnMut(&str),
 ) -> Result<(Simulation, RunWriter, u64, Option<RunError>), RunError> {
+    let dir = folder.dir().to_path_buf();
+    let dir = dir.as_path();
     let checkpoint = if resume {
         let path = dir.join("scene.toml");
         let bytes = std::fs::read(&path).map_err(|e| RunError::io(format!("cannot read {}", path.display()), e))?;
@@ -175,14 +179,14 @@ fn start_or_resume(
     };
     if let Some((step, (sim, saved))) = checkpoint {
         warn(&format!("resuming {} from its checkpoint at step {step} of {}", dir.display(), scene.steps));
-        let writer = RunWriter::resume(dir, scene, Some(saved))?;
+        let writer = RunWriter::resume(folder, scene, Some(saved))?;
         return Ok((sim, writer, step, None));
     }
     let mut writer = if resume {
         warn(&format!("{}: no usable checkpoint: the run starts again from step 0", dir.display()));
-        RunWriter::resume(dir, scene, None)?
+        RunWriter::resume(folder, scene, None)?
     } else {
-        RunWriter::create(dir, scene)?
+        RunWriter::create(folder, scene)?
     };
     let mut sim = Simulation::new(scene);
     // Forces at step 0 so the first frame reports contacts and forces.
@@ -197,6 +201,11 @@ fn start_or_resume(
 fn write_checkpoint(sim: &Simulation, writer: &mut RunWriter, dir: &Path, scene_hash: u64) -> Result<(), RunError> {
     let saved = writer.save()?;
     let bytes = crate::checkpoint::encode(sim, &saved, scene_hash).map_err(|e| RunError::Resume(e.to_string()))?;
+    // Listed in the folder's manifest before it exists, like every file of the run.
+    let path = crate::checkpoint::path_of(dir, sim.step);
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    writer.folder_mut().record(&format!("{}/", crate::checkpoint::DIR))?;
+    writer.folder_mut().record(&format!("{}/{name}", crate::checkpoint::DIR))?;
     crate::checkpoint::write(dir, sim.step, &bytes)
         .map(|_| ())
         .map_err(|e| RunError::io(format!("cannot write the checkpoint of step {} in {}", sim.step, dir.display()), e))
@@ -259,8 +268,11 @@ fn status_of(sim: &Simulation, steps: u64, eta: &Eta) -> Status {
 /// from its newest usable checkpoint).
 pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSummary, RunError> {
     check_time_step(scene, opts.allow_unstable, opts.warn)?;
+    // The folder is claimed only once the scene's checks have passed, so a refused scene touches none.
+    let folder = claim(dir, opts.mode)?;
     let start = Instant::now();
-    let (mut sim, mut writer, resumed_from, mut failure) = start_or_resume(scene, dir, opts.resume, opts.warn)?;
+    let resume = opts.mode == FolderMode::Resume;
+    let (mut sim, mut writer, resumed_from, mut failure) = start_or_resume(scene, folder, resume, opts.warn)?;
     let scene_hash = std::fs::read(dir.join("scene.toml")).map(|b| crate::checkpoint::scene_hash(&b)).unwrap_or(0);
     let mut progress = opts.progress;
     let mut status = opts.status;
@@ -303,7 +315,7 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
             failure = Some(e);
             break;
         }
-        if sim.step % every == 0 {
+        if sim.step.is_multiple_of(every) {
             if let Some(p) = progress.as_mut() {
                 p(sim.step);
             }
@@ -311,7 +323,7 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
         let signal = INTERRUPT.load(Ordering::SeqCst);
         let stop_here = signal != 0 || stop_at == Some(sim.step);
         let due = stop_here
-            || (out.checkpoint_every > 0 && sim.step % out.checkpoint_every == 0)
+            || (out.checkpoint_every > 0 && sim.step.is_multiple_of(out.checkpoint_every))
             || (out.checkpoint_seconds > 0.0 && last_checkpoint.0.elapsed().as_secs_f64() >= out.checkpoint_seconds);
         if due && sim.step < scene.steps {
             if let Err(e) = write_checkpoint(&sim, &mut writer, dir, scene_hash) {

@@ -1,6 +1,7 @@
 //! The run folder writer: every observer of a run, driven once per step.
 
 use super::atomic::{write_atomic, AtomicFile};
+use super::folder::RunFolder;
 use super::{legacy_vtk, motion, pyfloat, vtp};
 
 use crate::error::RunError;
@@ -142,7 +143,9 @@ pub struct WriterSaved {
 
 /// Writes a run folder (layout in [`crate::output`]).
 pub struct RunWriter {
-    dir: PathBuf,
+    /// The claimed folder: its lock, held while the writer lives, and its manifest, which lists every
+    /// file before it is created.
+    folder: RunFolder,
     settings: OutputSettings,
     steps: u64,
     motion: Option<AtomicFile>,
@@ -213,28 +216,28 @@ fn flush_text(f: &mut Option<AtomicFile>, buf: &mut Vec<u8>, name: &str) -> Resu
 }
 
 impl RunWriter {
-    /// Create the run folder and its files for `scene`.
-    pub fn create(dir: &Path, scene: &Scene) -> Result<RunWriter, RunError> {
+    /// Create the files of `scene` in the claimed run folder ([`super::folder::claim`]).
+    pub fn create(mut folder: RunFolder, scene: &Scene) -> Result<RunWriter, RunError> {
+        let dir = folder.dir().to_path_buf();
         let d = dir.display();
-        std::fs::create_dir_all(dir).map_err(io(format!("cannot create the output folder {d}")))?;
         // The scene as run, with the files it names copied into inputs/ so the folder stands alone.
         let (text, copies) = scene.relocated();
         if !copies.is_empty() {
-            let inputs = dir.join("inputs");
-            std::fs::create_dir_all(&inputs).map_err(io(format!("cannot create {}", inputs.display())))?;
+            folder.create_dir("inputs")?;
             for (src, name) in copies {
                 let bytes = std::fs::read(&src).map_err(io(format!("cannot read {}", src.display())))?;
-                write_atomic(&inputs.join(&name), &bytes).map_err(io(format!("cannot write inputs/{name}")))?;
+                let path = folder.record(&format!("inputs/{name}"))?;
+                write_atomic(&path, &bytes).map_err(io(format!("cannot write inputs/{name}")))?;
             }
         }
-        write_atomic(&dir.join("scene.toml"), text.as_bytes())
-            .map_err(io(format!("cannot write into the output folder {d}")))?;
-        RunWriter::open(dir, scene, None)
+        let path = folder.record("scene.toml")?;
+        write_atomic(&path, text.as_bytes()).map_err(io(format!("cannot write into the output folder {d}")))?;
+        RunWriter::open(folder, scene, None)
     }
 
-    /// Go on writing the run folder `dir` of `scene` from a checkpoint's writer state (`None`: from
-    /// the start): frames after it are removed, the series and text files cut back to it.
-    pub fn resume(dir: &Path, scene: &Scene, saved: Option<WriterSaved>) -> Result<RunWriter, RunError> {
+    /// Go on writing the claimed run folder of `scene` from a checkpoint's writer state (`None`:
+    /// from the start): frames after it are removed, the series and text files cut back to it.
+    pub fn resume(folder: RunFolder, scene: &Scene, saved: Option<WriterSaved>) -> Result<RunWriter, RunError> {
         let saved = saved.unwrap_or_default();
         let keep: std::collections::HashSet<String> = [&saved.vtk, &saved.vtp, &saved.walls, &saved.contacts]
             .into_iter()
@@ -242,9 +245,9 @@ impl RunWriter {
             .map(|(_, name)| name.clone())
             .collect();
         for (sub, ext) in [("output", ".vtk"), ("particles", ".vtp"), ("walls", ".vtp"), ("contacts", ".vtp")] {
-            remove_unlisted(dir, sub, ext, &keep);
+            remove_unlisted(folder.dir(), sub, ext, &keep);
         }
-        let mut w = RunWriter::open(dir, scene, Some(&saved))?;
+        let mut w = RunWriter::open(folder, scene, Some(&saved))?;
         w.vtk_entries = Series::on_disk(saved.vtk);
         w.vtp_entries = Series::on_disk(saved.vtp);
         w.wall_entries = Series::on_disk(saved.walls);
@@ -255,45 +258,42 @@ impl RunWriter {
         Ok(w)
     }
 
-    /// The writer of an existing run folder; text files go on from `saved`'s lengths, or start anew.
-    fn open(dir: &Path, scene: &Scene, saved: Option<&WriterSaved>) -> Result<RunWriter, RunError> {
+    /// The writer of a claimed run folder; text files go on from `saved`'s lengths, or start anew.
+    fn open(mut folder: RunFolder, scene: &Scene, saved: Option<&WriterSaved>) -> Result<RunWriter, RunError> {
         let s = scene.output.clone();
         if s.vtk {
-            let o = dir.join("output");
-            std::fs::create_dir_all(&o).map_err(io(format!("cannot create {}", o.display())))?;
+            folder.create_dir("output")?;
         }
         if s.vtp {
             for sub in ["particles", "walls", "contacts"] {
                 if sub == "contacts" && !s.contacts {
                     continue;
                 }
-                let o = dir.join(sub);
-                std::fs::create_dir_all(&o).map_err(io(format!("cannot create {}", o.display())))?;
+                folder.create_dir(sub)?;
             }
         }
         // Pours make more particles later: then every row names its particle.
         let n = if scene.pours.is_empty() { scene.n_particles() } else { usize::MAX };
         let motion = if s.motion {
-            Some(text_file(
-                &dir.join("motion_data.txt"),
-                &motion::header(n, s.motion_velocities),
-                saved.map(|w| w.motion_len),
-            )?)
+            let path = folder.record("motion_data.txt")?;
+            Some(text_file(&path, &motion::header(n, s.motion_velocities), saved.map(|w| w.motion_len))?)
         } else {
             None
         };
         let stats = if s.stats {
-            Some(text_file(&dir.join("stats.csv"), STATS_HEADER, saved.map(|w| w.stats_len))?)
+            let path = folder.record("stats.csv")?;
+            Some(text_file(&path, STATS_HEADER, saved.map(|w| w.stats_len))?)
         } else {
             None
         };
         let walls_csv = if s.stats && !scene.walls.is_empty() {
-            Some(text_file(&dir.join("walls.csv"), &walls_header(scene), saved.map(|w| w.walls_len))?)
+            let path = folder.record("walls.csv")?;
+            Some(text_file(&path, &walls_header(scene), saved.map(|w| w.walls_len))?)
         } else {
             None
         };
         Ok(RunWriter {
-            dir: dir.to_path_buf(),
+            folder,
             settings: s,
             steps: scene.steps,
             motion,
@@ -320,6 +320,12 @@ impl RunWriter {
         })
     }
 
+    /// The claimed run folder: a writer of other files in it (checkpoints) lists each with
+    /// [`RunFolder::record`] before creating it.
+    pub fn folder_mut(&mut self) -> &mut RunFolder {
+        &mut self.folder
+    }
+
     /// The first step after `step` at which [`RunWriter::observe`] writes anything.
     pub fn next_observation(&self, step: u64) -> u64 {
         use crate::run::next_multiple;
@@ -340,7 +346,7 @@ impl RunWriter {
         let time = sim.time();
         let s = &self.settings;
         if let Some(f) = self.motion.as_mut() {
-            if step % s.motion_every == 0 || step == self.steps {
+            if step.is_multiple_of(s.motion_every) || step == self.steps {
                 motion::push_rows(
                     &mut self.text,
                     step,
@@ -356,7 +362,7 @@ impl RunWriter {
             }
         }
         if let Some(f) = self.stats.as_mut() {
-            if step % s.stats_every == 0 || step == self.steps {
+            if step.is_multiple_of(s.stats_every) || step == self.steps {
                 let st = sim.stats();
                 let t = &mut self.stats_text;
                 let _ = write!(t, "{step},");
@@ -387,7 +393,7 @@ impl RunWriter {
             }
         }
         if let Some(f) = self.walls_csv.as_mut() {
-            if step % s.stats_every == 0 || step == self.steps {
+            if step.is_multiple_of(s.stats_every) || step == self.steps {
                 let t = &mut self.walls_text;
                 let _ = write!(t, "{step},");
                 pyfloat::push(t, time);
@@ -406,7 +412,7 @@ impl RunWriter {
         }
         // Frames at the multiples of output_frequency, and the end state in the .vtp series; the legacy
         // series keeps the tutorial's layout (formats.md: iterations / output_frequency files).
-        let regular = step % s.output_frequency == 0 && step < self.steps;
+        let regular = step.is_multiple_of(s.output_frequency) && step < self.steps;
         if regular || step == self.steps {
             self.write_frame(sim, regular)?;
         }
@@ -419,25 +425,28 @@ impl RunWriter {
         let p = &sim.world.particles;
         if self.settings.vtk && legacy {
             let name = legacy_vtk::file_name(k, self.width);
+            let path = self.folder.record(&format!("output/{name}"))?;
             let mut buf = self.files.buffer();
             legacy_vtk::encode(&mut buf, k, sim.step, time, p);
-            let needs = self.files.send(self.dir.join("output").join(&name), buf)?;
+            let needs = self.files.send(path, buf)?;
             self.vtk_entries.push(time, name, needs);
         }
         if self.settings.vtp {
             sim.fill_frame(&mut self.frame);
             let width = self.width;
             let name = format!("particles_{k:0width$}.vtp");
+            let path = self.folder.record(&format!("particles/{name}"))?;
             let mut buf = self.files.buffer();
             vtp::encode_particles_vtp(&self.frame, self.settings.vtp_compress, &mut buf);
-            let needs = self.files.send(self.dir.join("particles").join(&name), buf)?;
+            let needs = self.files.send(path, buf)?;
             self.vtp_entries.push(time, format!("particles/{name}"), needs);
             if self.settings.contacts {
                 sim.fill_contacts(&mut self.contacts);
                 let cname = format!("contacts_{k:0width$}.vtp");
+                let path = self.folder.record(&format!("contacts/{cname}"))?;
                 let mut buf = self.files.buffer();
                 vtp::encode_contacts_vtp(&self.contacts, self.settings.vtp_compress, &mut buf);
-                let needs = self.files.send(self.dir.join("contacts").join(&cname), buf)?;
+                let needs = self.files.send(path, buf)?;
                 self.contact_entries.push(time, format!("contacts/{cname}"), needs);
             }
             if !self.scene_walls.walls.is_empty() {
@@ -458,10 +467,12 @@ impl RunWriter {
                     let (lo, hi) = self.wall_region.unwrap_or(([0.0; 3], [0.0; 3]));
                     let wname =
                         if self.walls_move { format!("walls_{k:0width$}.vtp") } else { "walls_still.vtp".to_string() };
+                    let rel = format!("walls/{wname}");
+                    let path = self.folder.record(&rel)?;
                     let mut buf = self.files.buffer();
                     vtp::encode_walls_vtp(&self.scene_walls.wall_shapes_at(time), lo, hi, &mut buf);
-                    self.wall_needs = self.files.send(self.dir.join("walls").join(&wname), buf)?;
-                    self.wall_file = format!("walls/{wname}");
+                    self.wall_needs = self.files.send(path, buf)?;
+                    self.wall_file = rel;
                 }
                 self.wall_entries.push(time, self.wall_file.clone(), self.wall_needs);
             }
@@ -476,24 +487,24 @@ impl RunWriter {
         Ok(())
     }
 
-    fn write_series(&self) -> Result<(), RunError> {
+    fn write_series(&mut self) -> Result<(), RunError> {
         let written = self.files.written();
         if self.settings.vtk {
-            let path = self.dir.join("output").join("ptcl.vtk.series");
+            let path = self.folder.record("output/ptcl.vtk.series")?;
             write_atomic(&path, legacy_vtk::series_json(self.vtk_entries.listed(written)).as_bytes())
                 .map_err(io(format!("cannot write {}", path.display())))?;
         }
         if self.settings.vtp {
-            let path = self.dir.join("particles.pvd");
+            let path = self.folder.record("particles.pvd")?;
             vtp::write_pvd(&path, self.vtp_entries.listed(written))
                 .map_err(io(format!("cannot write {}", path.display())))?;
             if !self.wall_entries.is_empty() {
-                let path = self.dir.join("walls.pvd");
+                let path = self.folder.record("walls.pvd")?;
                 vtp::write_pvd(&path, self.wall_entries.listed(written))
                     .map_err(io(format!("cannot write {}", path.display())))?;
             }
             if self.settings.contacts {
-                let path = self.dir.join("contacts.pvd");
+                let path = self.folder.record("contacts.pvd")?;
                 vtp::write_pvd(&path, self.contact_entries.listed(written))
                     .map_err(io(format!("cannot write {}", path.display())))?;
             }
@@ -524,8 +535,8 @@ impl RunWriter {
     }
 
     /// Write `run.log` now (a run keeps it current as it goes).
-    pub fn write_log(&self, log: &str) -> Result<(), RunError> {
-        let path = self.dir.join("run.log");
+    pub fn write_log(&mut self, log: &str) -> Result<(), RunError> {
+        let path = self.folder.record("run.log")?;
         write_atomic(&path, log.as_bytes()).map_err(io(format!("cannot write {}", path.display())))
     }
 
