@@ -238,6 +238,13 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    // `grains help scene` is the scene reference itself; clap would append a usage block for the
+    // `scene` subcommand to it.
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    if argv.len() == 3 && argv[1] == "help" && argv[2] == "scene" {
+        grains_core::say::say_raw(grains_core::scene::scene_help());
+        return ExitCode::SUCCESS;
+    }
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run(a) => return run(a),

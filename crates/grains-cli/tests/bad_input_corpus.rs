@@ -189,3 +189,95 @@ fn the_time_step_a_refusal_suggests_runs() {
     assert_eq!(r.status.code(), Some(0), "Δt = {suggested:e} s: {}", String::from_utf8_lossy(&r.stderr));
     let _ = std::fs::remove_dir_all(&tmp);
 }
+
+/// The damaged checkpoints of `tests/bad-input/checkpoints/` (issue 9: "a corrupt checkpoint"),
+/// and two made here from a real one (another scene's, and one whose payload is garbage behind a
+/// correct checksum): each alone in a stopped run's folder, `grains run --resume` must refuse with
+/// exit 2, no panic, its fragments in the message, and the folder left as it was.
+#[test]
+fn every_damaged_checkpoint_is_reported_and_changes_nothing() {
+    let tmp = std::env::temp_dir().join(format!("grains-bad-checkpoints-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let dir = corpus().join("checkpoints");
+    let grains =
+        |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_grains")).args(args).current_dir(&tmp).output().unwrap();
+    let scene = std::fs::read_to_string(dir.join("scene.toml")).unwrap();
+    std::fs::write(tmp.join("small.toml"), &scene).unwrap();
+    std::fs::write(tmp.join("other.toml"), scene.replace("restitution = 0.9", "restitution = 0.8")).unwrap();
+    for s in ["small", "other"] {
+        let out = grains(&["run", &format!("{s}.toml"), "--stop-at", "1000"]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let ckpt = |run: &str| tmp.join(run).join("checkpoints/checkpoint_000000001000.ckpt");
+    let good = std::fs::read(ckpt("small")).unwrap();
+    let mut cases: Vec<(String, Vec<u8>, Vec<String>)> = Vec::new();
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ckpt"))
+        .collect();
+    names.sort();
+    for p in names {
+        let expect = std::fs::read_to_string(p.with_extension("expect")).unwrap();
+        let frags = expect.lines().filter(|l| !l.trim().is_empty()).map(str::to_string).collect();
+        cases.push((p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap(), frags));
+    }
+    assert!(cases.len() >= 6, "only {} damaged checkpoints in the corpus", cases.len());
+    cases.push(("another scene's".into(), std::fs::read(ckpt("other")).unwrap(), vec!["another scene.toml".into()]));
+    let mut garbage = good.clone();
+    for (k, b) in garbage[40..].iter_mut().enumerate() {
+        *b = (k as u8).wrapping_mul(37) ^ 0xa5;
+    }
+    let crc = grains_crc(&garbage[40..]);
+    garbage[36..40].copy_from_slice(&crc.to_le_bytes());
+    cases.push(("garbage payload".into(), garbage, vec!["the file is damaged".into()]));
+    let snapshot = |d: &Path| -> Vec<(PathBuf, Vec<u8>)> {
+        let mut v: Vec<(PathBuf, Vec<u8>)> =
+            walk(d).into_iter().map(|p| (p.clone(), std::fs::read(&p).unwrap())).collect();
+        v.sort();
+        v
+    };
+    for (name, bytes, frags) in cases {
+        std::fs::write(ckpt("small"), &bytes).unwrap();
+        let before = snapshot(&tmp.join("small"));
+        let out = grains(&["run", "--resume", "small"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        for f in &frags {
+            assert!(err.contains(f.as_str()), "{name}: no '{f}' in: {err}");
+        }
+        assert!(snapshot(&tmp.join("small")) == before, "{name}: the run folder changed");
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+}
+
+/// CRC-32 (IEEE), bit by bit: an independent check of the header's checksum field.
+fn grains_crc(bytes: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in bytes {
+        c ^= b as u32;
+        for _ in 0..8 {
+            c = if c & 1 != 0 { (c >> 1) ^ 0xedb8_8320 } else { c >> 1 };
+        }
+    }
+    !c
+}
+
+/// Every file under `d` but the folder's lock and manifest.
+fn walk(d: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(d).unwrap().flatten() {
+        let p = e.path();
+        if p.file_name().is_some_and(|n| n.to_string_lossy().starts_with(".grains")) {
+            continue;
+        }
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}

@@ -442,3 +442,17 @@ fn a_full_stdout_or_stderr_does_not_change_the_exit_status() {
     let o = Command::new(bin).args(["run", "bad.toml", "--out", "b"]).current_dir(&d).stderr(full()).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "a scene error with stderr full");
 }
+
+/// Issue 9 (README defects): `grains help scene` is the scene reference and ends with it, as
+/// `grains scene` does; clap's usage block of the `scene` subcommand no longer follows it.
+#[test]
+fn help_scene_is_the_reference_without_a_usage_block() {
+    let d = temp("help-scene");
+    let help = grains(&["help", "scene"], &d);
+    let scene = grains(&["scene"], &d);
+    assert!(help.status.success() && scene.status.success());
+    let text = String::from_utf8_lossy(&help.stdout);
+    assert!(text.contains("[simulation]") && text.contains("fov"), "{text}");
+    assert!(!text.contains("Usage:"), "{text}");
+    assert_eq!(help.stdout, scene.stdout);
+}

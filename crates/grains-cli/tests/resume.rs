@@ -300,3 +300,35 @@ fn a_write_that_fails_part_way_leaves_a_log_the_checkpoint_and_no_temporary_file
     assert_same_run(&f, &full);
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Issue 9, batch progress: with stderr not a terminal, status lines come every `--status-every`
+/// seconds with the step, simulated time, steps/s, ETA, particles, contacts and largest overlap;
+/// `run.log` is current while the run goes. The steps of successive lines grow, and each line's
+/// simulated time is its step × Δt.
+#[test]
+fn a_batch_run_prints_status_lines_and_keeps_its_log_current() {
+    let d = temp("status");
+    std::fs::write(d.join("drum.toml"), scene(40000, 1000, 0)).unwrap();
+    let mut child = spawn(&["run", "drum.toml", "--status-every", "0.05"], &d);
+    let log = d.join("drum/run.log");
+    wait_for(&log, &mut child);
+    let text = std::fs::read_to_string(&log).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    assert!(text.contains("status: running: step "), "{text}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("step ")).collect();
+    assert!(lines.len() >= 3, "{err}");
+    let mut last = 0u64;
+    for l in &lines {
+        for word in ["steps/s", "eta ", "particles ", "contacts ", "max overlap "] {
+            assert!(l.contains(word), "{l}");
+        }
+        let step: u64 = l["step ".len()..l.find('/').unwrap()].parse().unwrap();
+        let t: f64 = l[l.find("t = ").unwrap() + 4..].split(' ').next().unwrap().parse().unwrap();
+        assert!(step > last, "{err}");
+        assert!((t - step as f64 * 3e-5).abs() <= 1e-6 * t.max(1e-9) + 1e-12, "{l}");
+        last = step;
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

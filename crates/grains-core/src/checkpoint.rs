@@ -145,6 +145,13 @@ pub fn write(dir: &Path, step: u64, bytes: &[u8]) -> std::io::Result<PathBuf> {
     let path = path_of(dir, step);
     std::fs::create_dir_all(dir.join(DIR))?;
     let tmp = crate::output::atomic::temp_name(&path);
+    // A run killed while writing one leaves its temporary file: remove any.
+    for e in std::fs::read_dir(dir.join(DIR)).into_iter().flatten().flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with(".checkpoint_") && name.ends_with(".tmp") {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
     {
         let mut f = std::fs::File::create(&tmp)?;
         let written = f.write_all(bytes).and_then(|_| f.sync_all());
@@ -188,4 +195,76 @@ pub fn newest_usable<T>(
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scene;
+
+    const SCENE: &str = "[simulation]\ntime_step = 2e-5\nsteps = 1000\ngravity = [0, 0, -9.81]\n\
+        [[material]]\nname = \"m\"\ndensity = 2500\nnormal_stiffness = 500\nrestitution = 0.3\nsliding_friction = 0.5\nrolling_friction = 0.1\n\
+        [[wall]]\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\n\
+        [[pour]]\nregion = { shape = \"box\", min = [-0.005, -0.005, 0.002], max = [0.005, 0.005, 0.01] }\nrate = 5000\ncount = 40\nsize = 1e-3\nseed = 3\n";
+
+    fn advance(sim: &mut Simulation, steps: u64) {
+        for _ in 0..steps {
+            sim.step().unwrap();
+            if sim.next_event(sim.step - 1) == sim.step {
+                sim.handle_events().unwrap();
+            }
+        }
+    }
+
+    /// A state written and read back goes on exactly as the original: the same positions, spins
+    /// and contact springs, bit for bit, 400 steps later (with particles poured in between).
+    #[test]
+    fn a_restored_simulation_goes_on_bit_identically() {
+        let scene = Scene::parse(SCENE, "ck.toml").unwrap();
+        let mut a = Simulation::new(&scene);
+        a.compute_forces().unwrap();
+        advance(&mut a, 400);
+        let bytes = encode(&a, &WriterSaved::default(), 7).unwrap();
+        let c = decode(&bytes).unwrap();
+        assert_eq!((c.step, c.scene_hash), (400, 7));
+        let mut b = Simulation::new(&scene);
+        assert_eq!(c.restore(&mut b).unwrap(), WriterSaved::default());
+        advance(&mut a, 400);
+        advance(&mut b, 400);
+        let (pa, pb) = (&a.world.particles, &b.world.particles);
+        assert!(pa.len() > 20, "the pour inserted {}", pa.len());
+        assert_eq!(pa.id, pb.id);
+        for i in 0..pa.len() {
+            assert_eq!(pa.position[i].to_array().map(f64::to_bits), pb.position[i].to_array().map(f64::to_bits));
+            assert_eq!(
+                pa.angular_velocity[i].to_array().map(f64::to_bits),
+                pb.angular_velocity[i].to_array().map(f64::to_bits)
+            );
+        }
+        assert_eq!(a.list.spring.len(), b.list.spring.len());
+        assert!(a.list.spring.iter().zip(&b.list.spring).all(|(x, y)| x.to_array() == y.to_array()));
+    }
+
+    /// Each kind of damage is named: length, magic, version, checksum.
+    #[test]
+    fn damage_is_reported_for_what_it_is() {
+        let scene = Scene::parse(SCENE, "ck.toml").unwrap();
+        let mut sim = Simulation::new(&scene);
+        sim.compute_forces().unwrap();
+        let good = encode(&sim, &WriterSaved::default(), 1).unwrap();
+        let err = |b: &[u8]| decode(b).unwrap_err().0;
+        assert!(err(&good[..10]).contains("shorter than the 40-byte header"));
+        let mut m = good.clone();
+        m[0] = b'X';
+        assert!(err(&m).contains("not a grains checkpoint"));
+        let mut v = good.clone();
+        v[8] = 2;
+        assert!(err(&v).contains("format version 2"));
+        assert!(err(&good[..good.len() - 1]).contains("truncated"));
+        let mut f = good.clone();
+        *f.last_mut().unwrap() ^= 1;
+        assert!(err(&f).contains("checksum"));
+        // The scene hash is FNV-1a: its published test vector for "a".
+        assert_eq!(scene_hash(b"a"), 0xaf63_dc4c_8601_ec8c);
+    }
 }

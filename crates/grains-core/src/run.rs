@@ -148,7 +148,8 @@ pub fn signal_name(signal: i32) -> String {
     }
 }
 
-/// Seconds between rewrites of `run.log` while a run goes.
+/// Most seconds between rewrites of `run.log` while a run goes (more often with shorter status
+/// intervals).
 pub const LOG_SECONDS: f64 = 10.0;
 
 /// How a run ended short of its last step without a failure.
@@ -182,8 +183,16 @@ fn start_or_resume(
         let writer = RunWriter::resume(folder, scene, Some(saved))?;
         return Ok((sim, writer, step, None));
     }
+    if resume && !crate::checkpoint::list(dir).is_empty() {
+        return Err(RunError::Resume(format!(
+            "cannot resume {}: none of its checkpoints can be used (the reasons are above); nothing was \
+             changed. Move {}/ away to run it again from step 0",
+            dir.display(),
+            dir.join(crate::checkpoint::DIR).display()
+        )));
+    }
     let mut writer = if resume {
-        warn(&format!("{}: no usable checkpoint: the run starts again from step 0", dir.display()));
+        warn(&format!("{}: no checkpoint yet: the run starts again from step 0", dir.display()));
         RunWriter::resume(folder, scene, None)?
     } else {
         RunWriter::create(folder, scene)?
@@ -344,7 +353,7 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
                 last_status = Instant::now();
             }
         }
-        if last_log.elapsed().as_secs_f64() >= LOG_SECONDS {
+        if last_log.elapsed().as_secs_f64() >= LOG_SECONDS.min(opts.status_seconds) {
             let line = format!("running: {}", status_of(&sim, scene.steps, &eta));
             if let Err(e) = writer.write_log(&log_text(scene, &sim, &line, wall, resumed_from)) {
                 failure = Some(e);

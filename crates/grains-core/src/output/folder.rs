@@ -577,12 +577,7 @@ contacts = true
         let scene = crate::scene::Scene::load(&src.join("scene.toml")).unwrap_or_else(|e| panic!("{e}"));
         let run = d.join("run");
         let mut warn = |_: &str| {};
-        crate::run::run_scene(
-            &scene,
-            &run,
-            crate::run::RunOptions::new(&mut warn),
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
+        crate::run::run_scene(&scene, &run, crate::run::RunOptions::new(&mut warn)).unwrap_or_else(|e| panic!("{e}"));
         let listed = read_manifest(&run).unwrap().expect("a manifest");
         let mut expected: Vec<String> = listed.clone();
         expected.push(LOCK.into());

@@ -201,7 +201,9 @@ fn remove_unlisted(dir: &Path, sub: &str, ext: &str, keep: &std::collections::Ha
     for e in std::fs::read_dir(dir.join(sub)).into_iter().flatten().flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
         let listed = keep.contains(&format!("{sub}/{name}")) || keep.contains(&name);
-        if name.ends_with(ext) && !listed && e.file_type().is_ok_and(|t| t.is_file()) {
+        // A killed run can leave a frame's temporary file too.
+        let temporary = name.starts_with('.') && name.ends_with(".tmp");
+        if (temporary || name.ends_with(ext) && !listed) && e.file_type().is_ok_and(|t| t.is_file()) {
             let _ = std::fs::remove_file(e.path());
         }
     }
