@@ -34,8 +34,10 @@ case "$BIN" in /*) ;; *) BIN="$ROOT/$BIN" ;; esac
 PROBES="$(cd "$(dirname "$0")" && pwd)/probes"
 PY=/usr/bin/python3; [ -x "$PY" ] || PY=$(command -v python3)
 [ -x "$BIN" ] || { echo "FAIL: no grains binary at $BIN (cargo build --release)"; exit 2; }
-command -v blender >/dev/null || { echo "SKIP: blender not installed (apt-get install -y blender)"; exit 2; }
-HAVE_FFPROBE=1; command -v ffprobe >/dev/null || HAVE_FFPROBE=0
+command -v blender >/dev/null || { echo "FAIL: blender is not installed (apt-get install -y blender)"; exit 2; }
+# The checks need every tool: a missing one fails (issue 9: CI must not pass without them).
+command -v ffprobe >/dev/null || { echo "FAIL: ffprobe is not installed (apt-get install -y ffmpeg)"; exit 2; }
+HAVE_FFPROBE=1
 
 T=$(mktemp -d /tmp/grains-blender.XXXXXX)
 if [ "${KEEP:-0}" = 1 ]; then echo "keeping $T"; else trap 'rm -rf "$T"' EXIT; fi
@@ -257,8 +259,6 @@ if [ $HAVE_FFPROBE = 1 ] && [ -s "$T/tut.mp4" ]; then
   [ "$probe" = "h264,320,180,50/1,31" ] || fail "MP4 is not H.264 320x180, 31 frames at 50 fps"
 elif [ $HAVE_FFPROBE = 1 ]; then
   fail "no MP4 written"
-else
-  echo "SKIP: ffprobe not installed"
 fi
 
 # 7. Walls of the box, the drum and the hopper.

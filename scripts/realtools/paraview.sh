@@ -618,7 +618,7 @@ print(("  ok   " if ok else "  FAIL ") + "one video frame per output frame (%d) 
 sys.exit(0 if ok else 1)
 EOF
 else
-    echo "  (ffprobe or video_check.sh missing: video not decoded)"
+    fail "ffprobe is not installed (apt-get install -y ffmpeg), or $VIDEO_CHECK is missing: the video cannot be checked"
 fi
 
 echo "PASS: ParaView check"
