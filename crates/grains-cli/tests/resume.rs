@@ -213,6 +213,15 @@ fn kill_9_at_ten_random_moments_and_resuming_gives_the_uninterrupted_run() {
         }
         let _ = child.kill();
         let _ = child.wait();
+        if first && !d.join("killed/stats.csv").exists() {
+            // B5: `grains plot` on the killed run says it was stopped and how to finish it.
+            let out = grains(&["plot", "killed"], &d);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                !out.status.success() && err.contains("stopped before it ended") && err.contains("--resume killed"),
+                "{err}"
+            );
+        }
         first = false;
         if std::fs::read_to_string(d.join("killed/run.log")).is_ok_and(|l| l.contains("status: completed")) {
             break;

@@ -89,10 +89,20 @@ pub fn read_stats(path: &Path) -> Result<Vec<StatsRow>, PostError> {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(PostError::Missing {
-                path: path.to_path_buf(),
-                what: "no statistics file (the scene may have `stats = false` in [output])".into(),
-            })
+            // A killed run leaves its rows under the temporary name (issue 9, B5).
+            let tmp = grains_core::output::atomic::temp_name(path);
+            let dir = path.parent().unwrap_or(Path::new("."));
+            let what = if tmp.exists() {
+                format!(
+                    "no statistics file yet: the run was stopped before it ended (its rows so far are in {}); \
+                     finish it with `grains run --resume {}`",
+                    tmp.display(),
+                    dir.display()
+                )
+            } else {
+                "no statistics file (the scene may have `stats = false` in [output])".into()
+            };
+            return Err(PostError::Missing { path: path.to_path_buf(), what });
         }
         Err(e) => return Err(PostError::io(format!("reading {}", path.display()), e)),
     };
