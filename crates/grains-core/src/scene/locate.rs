@@ -47,6 +47,19 @@ pub(crate) fn serde_error(text: &str, name: &str, e: &toml::de::Error) -> SceneE
         None => (None, None, String::new()),
     };
     let mut message = e.message().trim().to_string();
+    if message.is_empty() {
+        // toml gives no message for a character it does not allow (a control character in a
+        // comment, say): name the character.
+        let c = e.span().and_then(|s| text.get(s.start..)).and_then(|t| t.chars().next());
+        message = match c {
+            Some(c) => format!(
+                "the character {c:?} (U+{:04X}) is not allowed here (TOML allows no control character but tab, \
+                 not even in a comment)",
+                c as u32
+            ),
+            None => "not valid TOML".to_string(),
+        };
+    }
     if message.starts_with("missing field") {
         message.push_str(" (see `grains help scene` for every key)");
     }

@@ -138,6 +138,8 @@ pub(crate) fn check_created(
     }
     if !reads.is_empty() {
         let table_of = |k: usize| read_ranges.iter().position(|r| r.contains(&k)).unwrap_or(0);
+        // The file as the scene names it, so that the message names it (the key alone does not).
+        let file_of = |j: usize| reads[j].0.get("file").and_then(|v| v.as_str()).unwrap_or("the file").to_string();
         let f = sim.max_initial_overlap;
         for k in first_read..particles.radius.len() {
             let (x, r) = (particles.position[k], particles.radius[k]);
@@ -147,9 +149,10 @@ pub(crate) fn check_created(
                     return Err(ctx.err(
                         &[K("read"), I(table_of(k)), K("file")],
                         format!(
-                            "particle {} of the file at {x:?} overlaps wall `{}` by {:.3e} m, more than \
+                            "particle {} of {} at {x:?} overlaps wall `{}` by {:.3e} m, more than \
                              max_initial_overlap = {f} × radius",
                             k - read_ranges[table_of(k)].start,
+                            file_of(table_of(k)),
                             w.name,
                             r - gap
                         ),
@@ -164,9 +167,10 @@ pub(crate) fn check_created(
             return Err(ctx.err(
                 &[K("read"), I(j), K("file")],
                 format!(
-                    "particle {} of the file overlaps particle {a} of the scene by {:.3e} m, more than \
+                    "particle {} of {} overlaps particle {a} of the scene by {:.3e} m, more than \
                      max_initial_overlap = {f} × radius",
                     b - read_ranges[j].start,
+                    file_of(j),
                     particles.radius[a] + particles.radius[b] - d
                 ),
             ));

@@ -1,0 +1,36 @@
+//! The crashes and bad answers the fuzzers found (docs/fuzzing.md), each as a plain test of the
+//! message it must now give. The reproducers are also replayed by the harnesses from
+//! `fuzz/regressions/<target>/`.
+
+use grains_core::Scene;
+
+fn regression(target: &str, name: &str) -> Vec<u8> {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/regressions").join(target).join(name);
+    std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// scene: a NUL byte in a comment gave a scene error with an empty message (toml has none for it).
+#[test]
+fn a_control_character_in_a_comment_is_named() {
+    let text = String::from_utf8(regression("scene", "nul_in_comment.toml")).unwrap();
+    let e = Scene::parse(&text, "nul.toml").unwrap_err();
+    assert_eq!((e.line, e.column), (Some(1), Some(49)), "{e}");
+    assert!(e.message.contains("'\\0' (U+0000) is not allowed here"), "{e}");
+    let e = Scene::parse("# bell \u{7}\n[simulation]\n", "bell.toml").unwrap_err();
+    assert!(e.to_string().starts_with("bell.toml:1:8: ") && e.message.contains("U+0007"), "{e}");
+}
+
+/// particles-csv, particles-liggghts: two particles of a `[[read]]` file that overlap gave
+/// "particle 1 of the file overlaps …", naming no file.
+#[test]
+fn an_overlap_in_a_read_file_names_the_file() {
+    let dir = std::env::temp_dir().join(format!("grains-fuzz-regression-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("two.csv"), regression("particles-csv", "overlap_names_file.csv")).unwrap();
+    let text = "[simulation]\ntime_step = 1e-5\nsteps = 3\ngravity = [0, 0, -9.81]\n[[material]]\nname = \"m\"\n\
+                density = 2500\nnormal_stiffness = 1e4\nrestitution = 0.5\nsliding_friction = 0.3\n\
+                [[read]]\nfile = \"two.csv\"\n";
+    let e = Scene::parse_in(text, "read.toml", &dir).unwrap_err();
+    assert_eq!(e.key, "read[0].file");
+    assert!(e.message.starts_with("particle 1 of two.csv overlaps particle 0 of the scene"), "{e}");
+}
