@@ -34,3 +34,33 @@ fn an_overlap_in_a_read_file_names_the_file() {
     assert_eq!(e.key, "read[0].file");
     assert!(e.message.starts_with("particle 1 of two.csv overlaps particle 0 of the scene"), "{e}");
 }
+
+fn read_scene(file: &str, bytes: &[u8]) -> Result<Scene, grains_core::SceneError> {
+    let dir = std::env::temp_dir().join(format!("grains-fuzz-regression-{}-{file}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join(file), bytes).unwrap();
+    let text = format!(
+        "[simulation]\ntime_step = 1e-5\nsteps = 3\ngravity = [0, 0, -9.81]\n[[material]]\nname = \"glass\"\n\
+         density = 2500\nnormal_stiffness = 1e4\nrestitution = 0.5\nsliding_friction = 0.3\n[[material]]\n\
+         name = \"steel\"\ndensity = 7800\nnormal_stiffness = 1e5\nrestitution = 0.5\nsliding_friction = 0.3\n\
+         [[read]]\nfile = \"{file}\"\n"
+    );
+    Scene::parse_in(&text, "read.toml", &dir)
+}
+
+/// particles-vtp: a frame whose velocity held a NaN (a damaged appended block) was read, and the
+/// NaN went into the run. Velocities and angular velocities must be finite, like positions.
+#[test]
+fn a_vtp_frame_with_a_nan_velocity_is_refused() {
+    let e = read_scene("nan.vtp", &regression("particles-vtp", "nan_velocity.vtp")).unwrap_err();
+    assert_eq!(e.key, "read[0].file");
+    assert!(e.message.contains("nan.vtp: particle 1 has a velocity that is not finite: [NaN, 0.0, -1.0]"), "{e}");
+}
+
+/// particles-liggghts: diameter 5e-324 (> 0) halves to radius 0, which was accepted.
+#[test]
+fn a_liggghts_diameter_whose_half_is_zero_is_refused() {
+    let e = read_scene("tiny.data", &regression("particles-liggghts", "subnormal_diameter.data")).unwrap_err();
+    assert_eq!(e.key, "read[0].file");
+    assert!(e.message.contains("tiny.data:9: diameter must be > 0") && e.message.contains("5e-324"), "{e}");
+}

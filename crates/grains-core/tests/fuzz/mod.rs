@@ -800,6 +800,7 @@ pub fn campaign<S: Strategy<Value = Case>>(
     let start = Instant::now();
     let before = counters().lock().unwrap().get(target).map_or(0, |c| c.0);
     let (mut left, mut round, mut result) = (cases, 0u64, Ok(()));
+    let mut last_report = Instant::now();
     while left > 0 && start.elapsed().as_secs_f64() < secs && result.is_ok() {
         let n = left.min(ROUND);
         left -= n;
@@ -815,7 +816,8 @@ pub fn campaign<S: Strategy<Value = Case>>(
         };
         result = runner.run(&strategy, |case| judge(target, &case.bytes, &check));
         round += 1;
-        if cases > ROUND {
+        if cases > ROUND && last_report.elapsed() > Duration::from_secs(30) {
+            last_report = Instant::now();
             let execs = counters().lock().unwrap().get(target).map_or(0, |c| c.0) - before;
             eprintln!("FUZZ PROGRESS target={target} execs={execs} secs={:.1}", start.elapsed().as_secs_f64());
         }

@@ -217,8 +217,10 @@ fn read_vtp(bytes: &[u8], file: &str, materials: &[Material], material: Option<u
     if let Some((i, rad)) = r.radius.iter().enumerate().find(|(_, x)| !(x.is_finite() && **x > 0.0)) {
         return Err(format!("{file}: particle {i} has radius {rad}; radii must be > 0"));
     }
-    if let Some(i) = r.position.iter().position(|x| !x.iter().all(|v| v.is_finite())) {
-        return Err(format!("{file}: particle {i} has a position that is not finite"));
+    for (what, v) in [("position", &r.position), ("velocity", &r.velocity), ("angular velocity", &r.angular_velocity)] {
+        if let Some(i) = v.iter().position(|x| !x.iter().all(|c| c.is_finite())) {
+            return Err(format!("{file}: particle {i} has a {what} that is not finite: {:?}", v[i]));
+        }
     }
     r.material = match material {
         Some(m) => vec![m; n],
@@ -318,8 +320,9 @@ fn read_liggghts(
                         .filter(|x| x.is_finite())
                         .ok_or_else(|| bad(&format!("{} `{}` is not a finite number", names[k], tok[2 + k])))?;
                 }
-                if v[0] <= 0.0 {
-                    return Err(bad(&format!("diameter must be > 0, got {}", v[0])));
+                // The radius, half the diameter, must be > 0 too: 5e-324 halves to 0.
+                if v[0] <= 0.0 || 0.5 * v[0] <= 0.0 {
+                    return Err(bad(&format!("diameter must be > 0 (and its half, the radius, too), got {}", tok[2])));
                 }
                 if ty == 0 || n_types.is_some_and(|n| ty > n) {
                     return Err(bad(&format!("atom type {ty} is outside 1..={}", n_types.unwrap_or(0))));
