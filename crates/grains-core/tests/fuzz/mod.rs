@@ -38,14 +38,15 @@ pub fn seeds(target: &str, exts: &[&str]) -> Vec<(String, Vec<u8>)> {
     files_in(&repo_root().join("fuzz/seeds").join(target), exts)
 }
 
-/// The files of `dir` whose names end with one of `exts` (all when empty), sorted; none if `dir` is
-/// missing.
+/// The files of `dir` whose names end with one of `exts` (all when empty), sorted, hidden files
+/// (`.gitkeep`) left out; none if `dir` is missing.
 pub fn files_in(dir: &Path, exts: &[&str]) -> Vec<(String, Vec<u8>)> {
     let mut out = Vec::new();
     let Ok(rd) = std::fs::read_dir(dir) else { return out };
     for e in rd.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
-        if !e.path().is_file() || !(exts.is_empty() || exts.iter().any(|x| name.ends_with(x))) {
+        let wanted = exts.is_empty() || exts.iter().any(|x| name.ends_with(x));
+        if !e.path().is_file() || name.starts_with('.') || !wanted {
             continue;
         }
         out.push((name, std::fs::read(e.path()).unwrap()));
