@@ -347,13 +347,23 @@ impl NeighbourList {
         if self.reference.is_empty() {
             return Ok(());
         }
-        if self.reference.len() != n || self.first.len() != pairs || !rows_ok(&self.col_start, self.col_pair.len()) {
+        if self.reference.len() != n
+            || self.start.len() != n + 1
+            || self.col_start.len() != n + 1
+            || self.first.len() != pairs
+            || !rows_ok(&self.col_start, self.col_pair.len())
+        {
             return Err("the list arrays differ in length".into());
         }
         if self.first.iter().any(|&i| i as usize >= n) || self.col_pair.iter().any(|&k| k as usize >= pairs) {
             return Err("an index is out of range".into());
         }
         Ok(())
+    }
+
+    /// The list is built for the particles as they are (no rebuild pending).
+    pub fn is_current(&self) -> bool {
+        !self.reference.is_empty()
     }
 
     /// An empty list with skin `skin` (m).

@@ -291,6 +291,10 @@ impl SimState {
         }
         self.list.check(n).map_err(|e| format!("its neighbour list is damaged: {e}"))?;
         self.slots.check(n, walls).map_err(|e| format!("its wall contacts are damaged: {e}"))?;
+        // A checkpoint is written after forces were computed: the list and the wall slots are built.
+        if self.slots.start.len() != n + 1 || self.list.start.len() != n + 1 {
+            return Err("its contact lists are missing".into());
+        }
         self.old_slots.check(n, walls).map_err(|e| format!("its wall contacts are damaged: {e}"))?;
         Ok(())
     }

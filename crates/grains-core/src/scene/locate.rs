@@ -56,7 +56,19 @@ pub(crate) fn serde_error(text: &str, name: &str, e: &toml::de::Error) -> SceneE
         }
         None => (None, None, String::new()),
     };
-    let message = plain_words(&raw, &mut key);
+    let mut message = plain_words(&raw, &mut key);
+    if raw.is_empty() {
+        // toml gives no message for a character it does not allow (a control character in a
+        // comment, say): name the character.
+        let c = e.span().and_then(|s| text.get(s.start..)).and_then(|t| t.chars().next());
+        if let Some(c) = c.filter(|c| c.is_control()) {
+            message = format!(
+                "the character {c:?} (U+{:04X}) is not allowed here (TOML allows no control character but tab, \
+                 not even in a comment)",
+                c as u32
+            );
+        }
+    }
     SceneError { file: name.to_string(), line, column, key, message }
 }
 
