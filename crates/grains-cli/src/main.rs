@@ -216,14 +216,21 @@ fn run(a: &RunArgs) -> ExitCode {
         // The folder goes through as an OsStr: a name that is not UTF-8 must reach plot and render
         // as it is (issue 9, B15).
         let argv = [std::ffi::OsStr::new("grains"), dir.as_os_str()];
-        let steps: [(&str, Result<(), String>); 2] = [
-            ("plot", post_args(&argv).and_then(|p| grains_post::plot::run(&p).map_err(|e| e.to_string()))),
-            ("render", post_args(&argv).and_then(|p| grains_post::render::run(&p).map_err(|e| e.to_string()))),
-        ];
-        for (what, r) in steps {
-            if let Err(e) = r {
+        // Plot, then render; each failure gets the exit status its own command would give.
+        type Step = fn(&[&std::ffi::OsStr]) -> Result<(), (u8, String)>;
+        fn plot(argv: &[&std::ffi::OsStr]) -> Result<(), (u8, String)> {
+            let p = post_args(argv).map_err(|e| (2, e))?;
+            grains_post::plot::run(&p).map_err(|e| (e.exit_code(), e.to_string()))
+        }
+        fn render(argv: &[&std::ffi::OsStr]) -> Result<(), (u8, String)> {
+            let p = post_args(argv).map_err(|e| (2, e))?;
+            grains_post::render::run(&p).map_err(|e| (e.exit_code(), e.to_string()))
+        }
+        let steps: [(&str, Step); 2] = [("plot", plot), ("render", render)];
+        for (what, step) in steps {
+            if let Err((code, e)) = step(&argv) {
                 grains_core::warn!("error: {what}: {e}");
-                return ExitCode::from(1);
+                return ExitCode::from(code);
             }
         }
     }

@@ -456,3 +456,16 @@ fn help_scene_is_the_reference_without_a_usage_block() {
     assert!(!text.contains("Usage:"), "{text}");
     assert_eq!(help.stdout, scene.stdout);
 }
+
+/// `grains run --render` gives the exit status `grains plot` would: a run without stats.csv is bad
+/// input for the plot (2, was 1), and render is not started after plot failed.
+#[test]
+fn run_render_stops_at_a_failed_plot_with_the_plots_exit_status() {
+    let d = temp("render-code");
+    std::fs::write(d.join("s.toml"), format!("{GOOD}\n[output]\nstats = false\n")).unwrap();
+    let out = grains(&["run", "s.toml", "--render"], &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("error: plot:") && err.contains("stats = false"), "{err}");
+    assert!(!d.join("s/render").exists(), "render ran after plot failed");
+}
