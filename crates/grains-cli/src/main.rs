@@ -74,6 +74,11 @@ struct RunArgs {
     /// Stop at this step with a checkpoint, to go on later with --resume.
     #[arg(long, value_name = "STEP")]
     stop_at: Option<u64>,
+    /// Time each stage of the run (neighbour search, pair forces, walls, integration, output,
+    /// checkpoints), with the list builds and contacts per particle: printed at the end and
+    /// appended to DIR/run.log.
+    #[arg(long)]
+    profile: bool,
     /// Seconds between status lines when stderr is not a terminal (a batch job).
     #[arg(long, value_name = "SECONDS", default_value_t = 10.0)]
     status_every: f64,
@@ -174,6 +179,7 @@ fn run(a: &RunArgs) -> ExitCode {
             status_seconds: a.status_every,
             mode,
             stop_at: a.stop_at,
+            profile: a.profile,
         },
     );
     if let Some(b) = &bar {
@@ -200,6 +206,9 @@ fn run(a: &RunArgs) -> ExitCode {
                 s.steps_per_second,
                 dir.display()
             );
+            if let Some(p) = &s.profile {
+                grains_core::say::say_raw(&p.report(s.wall_seconds, s.neighbour_builds, s.contacts, s.particles));
+            }
         }
         Err(e) => {
             grains_core::warn!("error: {e}");

@@ -16,6 +16,7 @@ pub mod integrate;
 pub mod math;
 pub mod neighbour;
 pub mod output;
+pub mod profile;
 pub mod progress;
 pub mod run;
 pub mod say;

@@ -3,6 +3,7 @@
 use crate::error::RunError;
 use crate::output::folder::{claim, FolderMode, RunFolder};
 use crate::output::run_dir::RunWriter;
+use crate::profile::{tick, Profile};
 use crate::progress::{Eta, Status};
 use crate::scene::Scene;
 use crate::sim::{Simulation, TimeStepLimits};
@@ -29,6 +30,10 @@ pub struct RunSummary {
     pub complete: bool,
     /// The step it was resumed from (0: it started at the beginning).
     pub resumed_from: u64,
+    /// Particle–particle contacts at the end.
+    pub contacts: u64,
+    /// Wall time per stage, with [`RunOptions::profile`].
+    pub profile: Option<Profile>,
 }
 
 /// Options of a run.
@@ -51,6 +56,8 @@ pub struct RunOptions<'a> {
     pub mode: FolderMode,
     /// Stop at this step with a checkpoint, as an interruption would (to continue later).
     pub stop_at: Option<u64>,
+    /// Time each stage of the step loop (`grains run --profile`); the report goes to `run.log`.
+    pub profile: bool,
 }
 
 impl<'a> RunOptions<'a> {
@@ -65,6 +72,7 @@ impl<'a> RunOptions<'a> {
             status_seconds: 10.0,
             mode: FolderMode::New,
             stop_at: None,
+            profile: false,
         }
     }
 }
@@ -255,6 +263,9 @@ fn log_text(scene: &Scene, sim: &Simulation, status: &str, wall: f64, resumed_fr
     for (o, (n, m)) in scene.outlets.iter().zip(&sim.removed) {
         log.push_str(&format!("outlet {}: removed {n} particles, {m:e} kg\n", o.name));
     }
+    if let Some(p) = &sim.profile {
+        log.push_str(&p.report(wall, sim.list.builds, sim.stats().contacts, sim.world.particles.len()));
+    }
     log
 }
 
@@ -282,6 +293,9 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
     let start = Instant::now();
     let resume = opts.mode == FolderMode::Resume;
     let (mut sim, mut writer, resumed_from, mut failure) = start_or_resume(scene, folder, resume, opts.warn)?;
+    if opts.profile {
+        sim.profile = Some(Profile::default());
+    }
     let scene_hash = std::fs::read(dir.join("scene.toml")).map(|b| crate::checkpoint::scene_hash(&b)).unwrap_or(0);
     let mut progress = opts.progress;
     let mut status = opts.status;
@@ -320,7 +334,12 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
                 break;
             }
         }
-        if let Err(e) = writer.observe(&sim) {
+        let t_out = tick(opts.profile);
+        let observed = writer.observe(&sim);
+        if let (Some(p), Some(t)) = (sim.profile.as_mut(), t_out) {
+            p.output += t.elapsed().as_secs_f64();
+        }
+        if let Err(e) = observed {
             failure = Some(e);
             break;
         }
@@ -335,7 +354,12 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
             || (out.checkpoint_every > 0 && sim.step.is_multiple_of(out.checkpoint_every))
             || (out.checkpoint_seconds > 0.0 && last_checkpoint.0.elapsed().as_secs_f64() >= out.checkpoint_seconds);
         if due && sim.step < scene.steps {
-            if let Err(e) = write_checkpoint(&sim, &mut writer, dir, scene_hash) {
+            let t_ck = tick(opts.profile);
+            let written = write_checkpoint(&sim, &mut writer, dir, scene_hash);
+            if let (Some(p), Some(t)) = (sim.profile.as_mut(), t_ck) {
+                p.checkpoints += t.elapsed().as_secs_f64();
+            }
+            if let Err(e) = written {
                 failure = Some(e);
                 break;
             }
@@ -372,6 +396,8 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
         neighbour_builds: sim.list.builds,
         complete: failure.is_none() && stopped.is_none(),
         resumed_from,
+        contacts: sim.stats().contacts,
+        profile: sim.profile,
     };
     let resume_hint = format!("go on with `grains run --resume {}`", dir.display());
     let last_good = match last_checkpoint.1 {

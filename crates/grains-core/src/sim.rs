@@ -7,12 +7,14 @@ use crate::geometry::{Scratch, SurfaceContact};
 use crate::integrate::{drift, kick, kick_drift, pin_fixed};
 use crate::math::{quat_to_wxyz, V3};
 use crate::neighbour::{parallel, NeighbourList};
+use crate::profile::{tick, Profile};
 use crate::scene::{Integrator, Scene};
 use crate::wall_slots::{displacement_bound, WallNow, WallSlots};
 use crate::world::{effective_from_inverse, effective_radius, World};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
 
 /// Time-step limits of a scene (physics.md, "Time step").
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -175,6 +177,8 @@ pub struct Simulation {
     outlets: Vec<crate::scene::create::Outlet>,
     /// Per outlet: particles removed and their mass (kg).
     pub removed: Vec<(u64, f64)>,
+    /// Wall time per stage, when profiling (`grains run --profile`); `None` reads no clock.
+    pub profile: Option<Profile>,
 }
 
 /// The fields of a [`Simulation`] that change as it runs, besides its particles and pours: what a
@@ -358,6 +362,7 @@ impl Simulation {
             pours: scene.pours.iter().map(|p| p.start_state()).collect(),
             outlets: scene.outlets.clone(),
             removed: vec![(0, 0.0); scene.outlets.len()],
+            profile: None,
         }
     }
 
@@ -404,6 +409,18 @@ impl Simulation {
     /// the kick of each step and the drift of the next share one sweep over the particles, so use this
     /// when nothing is observed between the steps.
     pub fn advance(&mut self, k: u64) -> Result<(), PhysicsError> {
+        let Some(before) = self.profile.as_ref().map(Profile::forces) else { return self.advance_steps(k) };
+        let t = Instant::now();
+        let result = self.advance_steps(k);
+        let all = t.elapsed().as_secs_f64();
+        if let Some(p) = self.profile.as_mut() {
+            // What is not the force evaluation is the integration.
+            p.integration += (all - (p.forces() - before)).max(0.0);
+        }
+        result
+    }
+
+    fn advance_steps(&mut self, k: u64) -> Result<(), PhysicsError> {
         if k <= 1 || self.integrator != Integrator::SymplecticEuler {
             for _ in 0..k {
                 self.step()?;
@@ -628,6 +645,8 @@ impl Simulation {
         self.wall_now.clear();
         self.wall_now.extend(self.world.walls.iter().map(|w| WallNow::of(w, time)));
         let walls_moved_far = self.walls_moved_far();
+        let on = self.profile.is_some();
+        let t_build = tick(on);
         if self.moved_far || walls_moved_far || self.list.reference().len() != self.world.particles.len() {
             self.moved_far = false;
             if let Some((lo, len, axes)) = self.list.periodic {
@@ -664,6 +683,7 @@ impl Simulation {
             self.pair_overlap.clear();
             self.pair_overlap.resize(m, f64::NAN);
         }
+        let t_pairs = tick(on);
         let p = &self.world.particles;
         let dt = self.dt;
         let law = self.law;
@@ -716,6 +736,7 @@ impl Simulation {
             pair_pass(&ctx, 0, n, out);
         }
 
+        let t_walls = tick(on);
         // Gather pass: per particle, sum its pairs in a fixed order, then its walls.
         let failed_wall = AtomicUsize::new(usize::MAX);
         // Last step's counts move aside (no copy); the gather writes every particle's new count.
@@ -765,6 +786,13 @@ impl Simulation {
             self.list.aux.iter_mut().chain(self.slots.aux.iter_mut()).for_each(|a| a.rolling = V3::ZERO);
         }
         self.forces_ready = true;
+        if let (Some(prof), Some(t0), Some(t1), Some(t2)) = (self.profile.as_mut(), t_build, t_pairs, t_walls) {
+            let t3 = Instant::now();
+            prof.neighbour += (t1 - t0).as_secs_f64();
+            prof.pairs += (t2 - t1).as_secs_f64();
+            prof.walls += (t3 - t2).as_secs_f64();
+            prof.evaluations += 1;
+        }
 
         let k = failed_pair.into_inner();
         if k != usize::MAX {
