@@ -16,7 +16,10 @@
 # peak memory. Then the check that both did the same work: after STEPS steps, the translational
 # kinetic energy and the mean coordination number (particle-particle contacts × 2 / N; grains:
 # stats.csv's last row, LIGGGHTS: contact/atom summed) must agree within 5 % (GRAINS_BENCH_TOL),
-# else the script fails (exit 1). The last line:
+# else the script fails (exit 1, after a FAILED line and the ratio). It also prints the kinetic
+# energies' difference every 500 steps. (The settled packing's residual kinetic energy is chaotic:
+# scaling grains's initial velocities by 1 + 1e-5 moves it by 11 % at N = 10000 after 5000 steps,
+# see the README's Performance section; the coordination number is robust.) The last line:
 #   ratio grains/liggghts particle-steps/s N=<N> threads=<T>: <best grains / best LIGGGHTS>
 #
 # Environment: GRAINS (binary, default target/release/grains: build it with
@@ -206,6 +209,23 @@ for i, line in enumerate(lines):
 if l_step is None:
     sys.exit("vs_liggghts: no contact statistics in LIGGGHTS's log")
 
+# The kinetic energy along the run: LIGGGHTS's thermo rows (every 500 steps) against stats.csv's.
+l_ke_at = {}
+for i, line in enumerate(lines):
+    if line.split()[:3] == ["Step", "Atoms", "KinEng"] and len(line.split()) == 3:
+        for row in lines[i + 1:]:
+            v = row.split()
+            if len(v) != 3 or not v[0].isdigit():
+                break
+            l_ke_at[int(v[0])] = float(v[2])
+g_ke_at = {int(r[col["step"]]): float(r[col["kinetic_translational"]]) for r in rows[1:]}
+common = sorted(set(l_ke_at) & set(g_ke_at))
+if common:
+    print("kinetic energy along the run, by step:")
+    print("  " + "  ".join(f"{k:>6d}" for k in common))
+    print("  " + "  ".join(f"{100 * (g_ke_at[k] - l_ke_at[k]) / l_ke_at[k]:+5.2f}%" for k in common)
+          + "   (grains - LIGGGHTS) / LIGGGHTS")
+
 ok = g_step == steps and l_step == steps and g_n == n and l_n == n
 print(f"after {steps} steps:       grains          LIGGGHTS        relative difference")
 for what, a, b in (("kinetic energy (J)", g_ke, l_ke), ("coordination number", g_z, l_z)):
@@ -214,7 +234,7 @@ for what, a, b in (("kinetic energy (J)", g_ke, l_ke), ("coordination number", g
     print(f"  {what:20s} {a:<15.6g} {b:<15.6g} {100 * d:.2f} %{'' if d <= tol else f'  > {100 * tol:g} %: NOT THE SAME WORK'}")
 if not ok:
     print(f"vs_liggghts: FAILED: the two codes did not do the same work (steps {g_step}/{l_step}, particles {g_n}/{l_n})")
-    sys.exit(1)
 ratio = codes["LIGGGHTS"][0] / codes["grains"][0]
 print(f"ratio grains/liggghts particle-steps/s N={n} threads={t}: {ratio:.3f}")
+sys.exit(0 if ok else 1)
 EOF
