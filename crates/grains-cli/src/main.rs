@@ -91,6 +91,16 @@ fn post_args<T: Args + FromArgMatches>(argv: &[&std::ffi::OsStr]) -> Result<T, S
     T::from_arg_matches(&m).map_err(|e| e.to_string())
 }
 
+/// Run a post-processing command on `argv` as `--render` does: its exit status and message on failure.
+fn post_step<T: Args + FromArgMatches>(
+    what: &str,
+    argv: &[&std::ffi::OsStr],
+    run: fn(&T) -> Result<(), grains_post::PostError>,
+) -> Result<(), (u8, String)> {
+    let args = post_args::<T>(argv).map_err(|e| (2, format!("{what}: {e}")))?;
+    run(&args).map_err(|e| (e.exit_code(), format!("{what}: {e}")))
+}
+
 fn run(a: &RunArgs) -> ExitCode {
     if let Some(t) = a.threads {
         if t == 0 {
@@ -226,21 +236,10 @@ fn run(a: &RunArgs) -> ExitCode {
         // as it is (issue 9, B15).
         let argv = [std::ffi::OsStr::new("grains"), dir.as_os_str()];
         // Plot, then render; each failure gets the exit status its own command would give.
-        type Step = fn(&[&std::ffi::OsStr]) -> Result<(), (u8, String)>;
-        fn plot(argv: &[&std::ffi::OsStr]) -> Result<(), (u8, String)> {
-            let p = post_args(argv).map_err(|e| (2, e))?;
-            grains_post::plot::run(&p).map_err(|e| (e.exit_code(), e.to_string()))
-        }
-        fn render(argv: &[&std::ffi::OsStr]) -> Result<(), (u8, String)> {
-            let p = post_args(argv).map_err(|e| (2, e))?;
-            grains_post::render::run(&p).map_err(|e| (e.exit_code(), e.to_string()))
-        }
-        let steps: [(&str, Step); 2] = [("plot", plot), ("render", render)];
-        for (what, step) in steps {
-            if let Err((code, e)) = step(&argv) {
-                grains_core::warn!("error: {what}: {e}");
-                return ExitCode::from(code);
-            }
+        let plot = post_step("plot", &argv, grains_post::plot::run);
+        if let Err((code, e)) = plot.and_then(|_| post_step("render", &argv, grains_post::render::run)) {
+            grains_core::warn!("error: {e}");
+            return ExitCode::from(code);
         }
     }
     ExitCode::SUCCESS

@@ -1,17 +1,12 @@
 //! The `grains` binary as a user runs it: the tutorial with no file, bad scenes, bad folders.
 
+mod common;
+use common::grains;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn grains(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grains")).args(args).current_dir(cwd).output().expect("grains runs")
-}
+use std::process::Command;
 
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grains-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::temp_in("cli", name)
 }
 
 const GOOD: &str = r#"[simulation]

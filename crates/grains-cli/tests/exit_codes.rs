@@ -1,18 +1,13 @@
 //! Exit statuses (README, "Exit status": 0 success, 2 bad input, 3 physics failure, 1 anything
 //! else) of the post-processing commands, and the memory check of issue 9, B10.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::grains;
+use std::path::PathBuf;
 use std::process::{Command, Output};
 
-fn grains(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grains")).args(args).current_dir(cwd).output().expect("grains runs")
-}
-
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grains-exit-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::temp_in("exit", name)
 }
 
 fn stderr(o: &Output) -> String {

@@ -1,18 +1,12 @@
 //! `grains run --profile`: the stage times it reports are sound, and its list builds and contacts
 //! per particle are the figures the run reports elsewhere (run.log, stats.csv).
 
+mod common;
+use common::grains;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn grains(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grains")).args(args).current_dir(cwd).output().expect("grains runs")
-}
 
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grains-profile-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::temp_in("profile", name)
 }
 
 /// The benchmark scene (examples/bench.toml, 1000 spheres) cut to 600 steps, with a frame and a

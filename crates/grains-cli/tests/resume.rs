@@ -6,6 +6,8 @@
 //! springs), a rotating drum, a seeded pour that draws radii and places particles at random, and an
 //! outlet that removes particles.
 
+mod common;
+use common::grains;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -66,14 +68,7 @@ fn scene(steps: u64, output: u64, checkpoint: u64) -> String {
 }
 
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grains-resume-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn grains(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grains")).args(args).current_dir(cwd).output().expect("grains runs")
+    common::temp_in("resume", name)
 }
 
 fn spawn(args: &[&str], cwd: &Path) -> std::process::Child {

@@ -2,20 +2,15 @@
 //! over the user's own files), B6 (a killed run's files beside a new run) and B7 (two runs at once).
 //! Each test runs the real binary in a folder of its own.
 
+mod common;
+use common::grains;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn grains(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grains")).args(args).current_dir(cwd).output().expect("grains runs")
-}
-
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("grains-folder-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::temp_in("folder", name)
 }
 
 /// One sphere resting on a floor, `steps` steps, a frame every `every` steps (motion rows every

@@ -148,7 +148,7 @@ pub fn write(dir: &Path, step: u64, bytes: &[u8]) -> std::io::Result<PathBuf> {
     // A run killed while writing one leaves its temporary file: remove any.
     for e in std::fs::read_dir(dir.join(DIR)).into_iter().flatten().flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
-        if name.starts_with(".checkpoint_") && name.ends_with(".tmp") {
+        if crate::output::atomic::is_temp_name(&name) {
             let _ = std::fs::remove_file(e.path());
         }
     }

@@ -167,18 +167,35 @@ enum Stop {
 }
 
 /// The run's simulation and writer, from the start or from the newest usable checkpoint.
+struct Started {
+    sim: Simulation,
+    writer: RunWriter,
+    /// The checkpoint's step (0: from the start).
+    resumed_from: u64,
+    /// A physics failure at step 0.
+    failure: Option<RunError>,
+    /// [`crate::checkpoint::scene_hash`] of the folder's `scene.toml`.
+    scene_hash: u64,
+}
+
+/// The hash of the run folder's `scene.toml` that checkpoints are written for.
+fn hash_scene_file(dir: &Path) -> Result<u64, RunError> {
+    let path = dir.join("scene.toml");
+    let bytes = std::fs::read(&path).map_err(|e| RunError::io(format!("cannot read {}", path.display()), e))?;
+    Ok(crate::checkpoint::scene_hash(&bytes))
+}
+
 fn start_or_resume(
     scene: &Scene,
     folder: RunFolder,
     resume: bool,
     warn: &mut dyn FnMut(&str),
-) -> Result<(Simulation, RunWriter, u64, Option<RunError>), RunError> {
+) -> Result<Started, RunError> {
     let dir = folder.dir().to_path_buf();
     let dir = dir.as_path();
-    let checkpoint = if resume {
-        let path = dir.join("scene.toml");
-        let bytes = std::fs::read(&path).map_err(|e| RunError::io(format!("cannot read {}", path.display()), e))?;
-        crate::checkpoint::newest_usable(dir, crate::checkpoint::scene_hash(&bytes), warn, |c| {
+    let resume_hash = if resume { Some(hash_scene_file(dir)?) } else { None };
+    let checkpoint = if let Some(hash) = resume_hash {
+        crate::checkpoint::newest_usable(dir, hash, warn, |c| {
             let mut sim = Simulation::new(scene);
             let saved = c.restore(&mut sim)?;
             Ok((sim, saved))
@@ -189,7 +206,8 @@ fn start_or_resume(
     if let Some((step, (sim, saved))) = checkpoint {
         warn(&format!("resuming {} from its checkpoint at step {step} of {}", dir.display(), scene.steps));
         let writer = RunWriter::resume(folder, scene, Some(saved))?;
-        return Ok((sim, writer, step, None));
+        let scene_hash = resume_hash.unwrap_or_default();
+        return Ok(Started { sim, writer, resumed_from: step, failure: None, scene_hash });
     }
     if resume && !crate::checkpoint::list(dir).is_empty() {
         return Err(RunError::Resume(format!(
@@ -211,7 +229,12 @@ fn start_or_resume(
     if failure.is_none() {
         writer.observe(&sim)?;
     }
-    Ok((sim, writer, 0, failure))
+    // A new run's scene.toml was just written by the writer.
+    let scene_hash = match resume_hash {
+        Some(h) => h,
+        None => hash_scene_file(dir)?,
+    };
+    Ok(Started { sim, writer, resumed_from: 0, failure, scene_hash })
 }
 
 /// Write a checkpoint of the run at its current step.
@@ -292,11 +315,11 @@ pub fn run_scene(scene: &Scene, dir: &Path, opts: RunOptions) -> Result<RunSumma
     let folder = claim(dir, opts.mode)?;
     let start = Instant::now();
     let resume = opts.mode == FolderMode::Resume;
-    let (mut sim, mut writer, resumed_from, mut failure) = start_or_resume(scene, folder, resume, opts.warn)?;
+    let Started { mut sim, mut writer, resumed_from, mut failure, scene_hash } =
+        start_or_resume(scene, folder, resume, opts.warn)?;
     if opts.profile {
         sim.profile = Some(Profile::default());
     }
-    let scene_hash = std::fs::read(dir.join("scene.toml")).map(|b| crate::checkpoint::scene_hash(&b)).unwrap_or(0);
     let mut progress = opts.progress;
     let mut status = opts.status;
     let every = opts.progress_every.max(1);

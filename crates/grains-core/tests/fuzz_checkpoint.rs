@@ -30,11 +30,7 @@ fn check(bytes: &[u8]) -> Verdict {
         Err(e) if e.0.is_empty() => Err("a refusal with no message".into()),
         Err(_) => Ok(()),
         Ok(_) => {
-            for _ in 0..3 {
-                if sim.step().is_err() {
-                    break;
-                }
-            }
+            fuzz::step_a_few(&mut sim, true);
             Ok(())
         }
     }

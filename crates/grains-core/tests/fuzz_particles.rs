@@ -53,13 +53,7 @@ fn check_file(bytes: &[u8], ext: &str, materials: &str) -> Verdict {
                 return Err(format!("material index out of range: {:?}", p.material));
             }
             let mut sim = Simulation::new(&scene);
-            if sim.compute_forces().is_ok() {
-                for _ in 0..3 {
-                    if sim.step().is_err() {
-                        break;
-                    }
-                }
-            }
+            fuzz::step_a_few(&mut sim, false);
             Ok(())
         }
     }

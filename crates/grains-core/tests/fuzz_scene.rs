@@ -51,13 +51,7 @@ pub fn check_ok(scene: &Scene) -> Verdict {
     let _ = scene.relocated();
     if p.radius.len() <= STEP_AT_MOST {
         let mut sim = Simulation::new(scene);
-        if sim.compute_forces().is_ok() {
-            for _ in 0..3 {
-                if sim.step().is_err() {
-                    break;
-                }
-            }
-        }
+        fuzz::step_a_few(&mut sim, false);
     }
     Ok(())
 }

@@ -59,13 +59,7 @@ fn check_stl(bytes: &[u8]) -> Verdict {
         }
         Ok(scene) => {
             let mut sim = Simulation::new(&scene);
-            if sim.compute_forces().is_ok() {
-                for _ in 0..3 {
-                    if sim.step().is_err() {
-                        break;
-                    }
-                }
-            }
+            fuzz::step_a_few(&mut sim, false);
         }
     }
     Ok(())

@@ -202,7 +202,7 @@ fn remove_unlisted(dir: &Path, sub: &str, ext: &str, keep: &std::collections::Ha
         let name = e.file_name().to_string_lossy().into_owned();
         let listed = keep.contains(&format!("{sub}/{name}")) || keep.contains(&name);
         // A killed run can leave a frame's temporary file too.
-        let temporary = name.starts_with('.') && name.ends_with(".tmp");
+        let temporary = super::atomic::is_temp_name(&name);
         if (temporary || name.ends_with(ext) && !listed) && e.file_type().is_ok_and(|t| t.is_file()) {
             let _ = std::fs::remove_file(e.path());
         }

@@ -852,3 +852,16 @@ pub fn scratch(target: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// Step an accepted input's simulation three times (after the step-0 forces unless `forces_ready`),
+/// stopping at the first physics error: what every harness asks of an input it accepts is that this
+/// never panics.
+pub fn step_a_few(sim: &mut grains_core::Simulation, forces_ready: bool) {
+    if forces_ready || sim.compute_forces().is_ok() {
+        for _ in 0..3 {
+            if sim.step().is_err() {
+                break;
+            }
+        }
+    }
+}
