@@ -23,13 +23,14 @@ pub fn push_rows(
     velocities: bool,
     with_id: bool,
 ) {
-    use std::io::Write;
     for k in 0..p.len() {
         let i = super::held_at(order, k);
         if with_id {
-            let _ = write!(out, "{},", p.id[i]);
+            pyfloat::push_int(out, p.id[i]);
+            out.push(b',');
         }
-        let _ = write!(out, "{step},");
+        pyfloat::push_int(out, step);
+        out.push(b',');
         pyfloat::push(out, time);
         out.push(b',');
         pyfloat::push(out, p.radius[i]);

@@ -62,11 +62,11 @@ impl Series {
     }
 }
 
-/// Largest file written on the stepping thread rather than handed to the writer thread when nothing
-/// is queued, bytes: for a small file the hand-over (a wake-up, and the wait of the next frame that
-/// is streamed on this thread) costs more than the write. The tutorial's 301 frames of one sphere
-/// took 0.17 s of output through the thread.
-const INLINE_MAX: usize = 256 << 10;
+/// Largest particle frame, in particles, encoded into a buffer and handed to the writer thread;
+/// larger frames are streamed to their file on the stepping thread (no copy of a large frame). A
+/// small frame's system calls (create, write, rename: about 60 µs on ext4 here) then overlap the
+/// steps: the tutorial's 301 frames of one sphere cost its stepping thread no file-system time.
+const BUFFERED_FRAME_MAX: usize = 1000;
 
 /// Largest buffer the writer thread hands back for reuse, bytes.
 const SPARE_MAX: usize = 1 << 20;
@@ -98,15 +98,8 @@ impl FileWriter {
         b
     }
 
-    /// Queue a file; gives the number of files that are on disk once this one is. A small file is
-    /// written here at once when nothing is queued (see [`INLINE_MAX`]).
+    /// Queue a file; gives the number of files that are on disk once this one is.
     fn send(&mut self, path: PathBuf, bytes: Vec<u8>) -> Result<usize, RunError> {
-        if bytes.len() <= INLINE_MAX && self.jobs.is_some() && self.written() == self.sent {
-            write_atomic(&path, &bytes).map_err(io(format!("cannot write {}", path.display())))?;
-            self.sent += 1;
-            self.written.fetch_add(1, std::sync::atomic::Ordering::Release);
-            return Ok(self.sent);
-        }
         let sent = self.jobs.as_ref().map(|j| j.send((path, bytes)).is_ok()).unwrap_or(false);
         if sent {
             self.sent += 1;
@@ -473,10 +466,17 @@ impl RunWriter {
             let width = self.width;
             let name = format!("particles_{k:0width$}.vtp");
             let path = self.folder.record(&format!("particles/{name}"))?;
-            // Streamed from the simulation's arrays to the file: no copy of the frame, no buffer of it.
             let view = sim.particles_view();
             let compress = self.settings.vtp_compress;
-            let needs = self.files.write_now(&path, |w| vtp::write_particles_view(&view, compress, w))?;
+            let needs = if p.len() <= BUFFERED_FRAME_MAX {
+                let mut buf = self.files.buffer();
+                vtp::write_particles_view(&view, compress, &mut buf)
+                    .map_err(io(format!("cannot encode {}", path.display())))?;
+                self.files.send(path, buf)?
+            } else {
+                // Streamed from the simulation's arrays to the file: no copy of the frame, no buffer of it.
+                self.files.write_now(&path, |w| vtp::write_particles_view(&view, compress, w))?
+            };
             self.vtp_entries.push(time, format!("particles/{name}"), needs);
             if self.settings.contacts {
                 sim.fill_contacts(&mut self.contacts);
