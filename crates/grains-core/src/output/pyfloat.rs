@@ -1,5 +1,5 @@
 //! Floats written as Python's `repr` writes them (`1e-05`, `0.00030000000000000003`, `0.0`), so our
-//! text files read like the tutorial program's. Shortest round-trip digits come from ryu.
+//! text files read like the tutorial program's. Shortest round-trip digits come from zmij.
 
 /// Append the decimal digits of `n` to `out` (itoa: no formatter machinery per number).
 pub fn push_int(out: &mut Vec<u8>, n: u64) {
@@ -8,10 +8,11 @@ pub fn push_int(out: &mut Vec<u8>, n: u64) {
 
 /// Append the Python `repr` of `x` to `out`.
 ///
-/// ryu gives the shortest round-trip digits already laid out much as Python lays them out: plain
-/// decimals for scientific exponents −5 ..= 15 (Python: −4 ..= 15), otherwise `1.5e-7` (Python:
-/// `1.5e-07`, `1e+16`). So its text is copied, with the exponent written as Python writes it (a sign
-/// and at least two digits) and exponent −5 turned from `0.0000ddd` into `d.dde-05`.
+/// zmij (Żmij, about 1.7 times as fast as ryu here) gives the shortest round-trip digits already laid
+/// out much as Python lays them out: plain decimals for scientific exponents −5 ..= 15 (Python:
+/// −4 ..= 15), otherwise `1.5e-7` or `1e+16` (Python: `1.5e-07`, `1e+16`). So its text is copied,
+/// with the exponent written as Python writes it (a sign and at least two digits) and exponent −5
+/// turned from `0.0000ddd` into `d.dde-05`.
 pub fn push(out: &mut Vec<u8>, x: f64) {
     if !x.is_finite() {
         out.extend_from_slice(if x.is_nan() {
@@ -23,12 +24,13 @@ pub fn push(out: &mut Vec<u8>, x: f64) {
         });
         return;
     }
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     let s = buf.format_finite(x).as_bytes();
     if let Some(e) = s.iter().position(|&c| c == b'e') {
         out.extend_from_slice(&s[..=e]);
         let (sign, digits) = match s[e + 1] {
             b'-' => (b'-', &s[e + 2..]),
+            b'+' => (b'+', &s[e + 2..]),
             _ => (b'+', &s[e + 1..]),
         };
         out.push(sign);
@@ -40,7 +42,7 @@ pub fn push(out: &mut Vec<u8>, x: f64) {
     }
     let (neg, body) = if s[0] == b'-' { (true, &s[1..]) } else { (false, s) };
     if let Some(digits) = body.strip_prefix(b"0.0000") {
-        // 1e-5 <= |x| < 1e-4: ryu writes 0.0000ddd, Python d.dde-05.
+        // 1e-5 <= |x| < 1e-4: zmij writes 0.0000ddd, Python d.dde-05.
         if neg {
             out.push(b'-');
         }
@@ -88,7 +90,7 @@ mod tests {
         assert_eq!(repr(2.5e-300), "2.5e-300");
     }
 
-    /// Python's layout of core's shortest digits (`{:e}`, a digit generator independent of ryu):
+    /// Python's layout of core's shortest digits (`{:e}`, a digit generator independent of zmij):
     /// scientific exponent e in −4 ..= 15 plain (`.0` after an integer), else `d.ddde±XX`.
     fn python_layout(x: f64) -> String {
         let sci = format!("{x:e}");
@@ -140,7 +142,7 @@ mod tests {
             assert_eq!(got.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{got}");
             if got != want {
                 // Two shortest candidates equally near x (x's exact value ends in 5 just past them):
-                // core rounds the tie up, Python (and ryu) to the even digit.
+                // core rounds the tie up, Python (and zmij) to the even digit.
                 let (a, b) = (got.as_bytes(), want.as_bytes());
                 let d = a.iter().zip(b).position(|(p, q)| p != q).unwrap();
                 assert!(
