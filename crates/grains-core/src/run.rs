@@ -198,8 +198,8 @@ struct Started {
     writer: RunWriter,
     /// The checkpoint's step (0: from the start).
     resumed_from: u64,
-    /// A physics failure at step 0.
-    failure: Option<RunError>,
+    /// A new run: its step-0 forces and first observation are still to come (see [`run`]).
+    fresh: bool,
     /// [`crate::checkpoint::scene_hash`] of the folder's `scene.toml`.
     scene_hash: u64,
 }
@@ -233,7 +233,7 @@ fn start_or_resume(
         warn(&format!("resuming {} from its checkpoint at step {step} of {}", dir.display(), scene.steps));
         let writer = RunWriter::resume(folder, scene, Some(saved))?;
         let scene_hash = resume_hash.unwrap_or_default();
-        return Ok(Started { sim, writer, resumed_from: step, failure: None, scene_hash });
+        return Ok(Started { sim, writer, resumed_from: step, fresh: false, scene_hash });
     }
     if resume && crate::checkpoint::list(dir).is_empty() {
         if let Some((step, ranks, _)) = crate::checkpoint::rank_sets(dir).first() {
@@ -254,24 +254,19 @@ fn start_or_resume(
             dir.join(crate::checkpoint::DIR).display()
         )));
     }
-    let mut writer = if resume {
+    let writer = if resume {
         warn(&format!("{}: no checkpoint yet: the run starts again from step 0", dir.display()));
         RunWriter::resume(folder, scene, None)?
     } else {
         RunWriter::create(folder, scene)?
     };
-    let mut sim = Simulation::new(scene);
-    // Forces at step 0 so the first frame reports contacts and forces.
-    let failure = sim.compute_forces().err().map(RunError::from);
-    if failure.is_none() {
-        writer.observe(&sim)?;
-    }
+    let sim = Simulation::new(scene);
     // A new run's scene.toml was just written by the writer.
     let scene_hash = match resume_hash {
         Some(h) => h,
         None => hash_scene_file(dir)?,
     };
-    Ok(Started { sim, writer, resumed_from: 0, failure, scene_hash })
+    Ok(Started { sim, writer, resumed_from: 0, fresh: true, scene_hash })
 }
 
 /// Write a checkpoint of the run at its current step.
@@ -368,13 +363,22 @@ fn run(mut scene: Cow<'_, Scene>, dir: &Path, opts: RunOptions) -> Result<RunSum
     let folder = claim(dir, opts.mode)?;
     let start = Instant::now();
     let resume = opts.mode == FolderMode::Resume;
-    let Started { mut sim, mut writer, resumed_from, mut failure, scene_hash } =
+    let Started { mut sim, mut writer, resumed_from, fresh, scene_hash } =
         start_or_resume(&scene, folder, resume, opts.warn)?;
-    // Nothing after the start reads the initial particles (the writer keeps the walls only).
+    // Nothing after the start reads the initial particles (the writer keeps the walls only): freed
+    // before the first list build, so that they do not add to its peak of memory.
     if let Cow::Owned(s) = &mut scene {
         s.particles = Default::default();
     }
     let scene: &Scene = &scene;
+    // Forces at step 0 so the first frame reports contacts and forces.
+    let mut failure = None;
+    if fresh {
+        failure = sim.compute_forces().err().map(RunError::from);
+        if failure.is_none() {
+            writer.observe(&sim)?;
+        }
+    }
     if opts.profile {
         sim.profile = Some(Profile::default());
     }
