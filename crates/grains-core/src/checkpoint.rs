@@ -65,16 +65,38 @@ pub fn encode_with<E: serde::Serialize>(
     extra: &E,
 ) -> Result<Vec<u8>, CheckpointError> {
     let state: (&str, SimStateRef, &WriterSaved, &E) = (crate::VERSION, sim.state(), writer, extra);
-    let payload = postcard::to_stdvec(&state).map_err(|e| CheckpointError(format!("cannot encode the state: {e}")))?;
-    let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
+    let failed = |e: postcard::Error| CheckpointError(format!("cannot encode the state: {e}"));
+    // Two passes, the first only counting bytes, so that the file is built in one buffer of exactly its
+    // size: serialising into a growing vector and then copying it behind the header held up to three
+    // times the state (at 100,000 particles about 110 MB more than the state while a checkpoint was
+    // written; massif).
+    let len = postcard::to_extend(&state, CountBytes(0)).map_err(failed)?.0;
+    let mut out = Vec::with_capacity(HEADER_LEN + len);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&sim.step.to_le_bytes());
     out.extend_from_slice(&scene.to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
-    out.extend_from_slice(&payload);
+    out.extend_from_slice(&(len as u64).to_le_bytes());
+    out.extend_from_slice(&[0; 4]); // the payload's CRC-32, filled in below
+    let mut out = postcard::to_extend(&state, out).map_err(failed)?;
+    if out.len() != HEADER_LEN + len {
+        return Err(CheckpointError(format!(
+            "cannot encode the state: it came to {} bytes, counted {len}",
+            out.len() - HEADER_LEN
+        )));
+    }
+    let crc = crc32fast::hash(&out[HEADER_LEN..]);
+    out[HEADER_LEN - 4..HEADER_LEN].copy_from_slice(&crc.to_le_bytes());
     Ok(out)
+}
+
+/// Counts the bytes a serialiser gives it, keeping none.
+struct CountBytes(usize);
+
+impl Extend<u8> for CountBytes {
+    fn extend<I: IntoIterator<Item = u8>>(&mut self, bytes: I) {
+        self.0 += bytes.into_iter().count();
+    }
 }
 
 fn le_u64(b: &[u8]) -> u64 {
