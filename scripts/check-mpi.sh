@@ -5,8 +5,9 @@
 # Expectation: every file of the run folder but run.log is byte for byte that of one process
 # (stats.csv, walls.csv, motion_data.txt, the frames and their .pvd): the decomposed run gives the
 # same bits. So do the box with a pour of 200 more and the box writing its contact network (3
-# processes). And --profile (not supported on several processes yet) is refused on every rank with
-# a message naming it, a non-zero exit status, and no run folder.
+# processes), and the box with --profile on 2 (process 0 prints a table of every process's stages).
+# And --render (not supported on several processes yet) is refused on every rank with a message
+# naming it, a non-zero exit status, and no run folder.
 # Checkpoints: a 2-process run stopped with --stop-at and resumed, and one whose rank 1 is killed
 # (SIGKILL) after its first checkpoint set, then resumed, both end with one process's folder; the
 # killed run's other rank says it was stopped and names the usable checkpoint; a resume on 3
@@ -80,16 +81,27 @@ cp scripts/mpi/box.toml "$WORK/net.toml"
 printf 'contacts = true\n' >>"$WORK/net.toml"
 one_and_ranks net 3 "the contact network on 3 processes"
 
-# Unsupported: --profile is refused on every process, naming it, exit status 2, and no folder.
+# --profile on 2 processes: the folder of one unprofiled process (the profiled force path gives the
+# same bits), and process 0 prints a table with a column per process, also at the end of run.log.
+if "${MPIRUN[@]}" -np 2 "$GRAINS" run "$WORK/net.toml" -o "$WORK/prof" --profile >"$WORK/prof.log" 2>&1 \
+  && grep -q '^  stage | process 0 | process 1$' "$WORK/prof.log" \
+  && grep -q 'profile (wall time per stage and process' "$WORK/prof/run.log"; then
+  same_folders "$WORK/net-1" "$WORK/prof" "--profile on 2 processes ($(grep -m1 'particle-particle contacts' "$WORK/prof.log" | cut -c1-90))"
+else
+  echo "FAIL --profile on 2 processes: no table with a column per process, or none in run.log:"
+  cat "$WORK/prof.log"; fail=1
+fi
+
+# Unsupported: --render is refused on every process, naming it, exit status 2, and no folder.
 set +e
-"${MPIRUN[@]}" -np 2 "$GRAINS" run "$WORK/net.toml" -o "$WORK/prof" --profile >"$WORK/prof.log" 2>&1
+"${MPIRUN[@]}" -np 2 "$GRAINS" run "$WORK/net.toml" -o "$WORK/rend" --render >"$WORK/rend.log" 2>&1
 code=$?
 set -e
-if [ "$code" != 0 ] && grep -q 'does not support --profile' "$WORK/prof.log" && [ ! -e "$WORK/prof" ]; then
-  echo "ok   --profile refused on 2 processes: $(grep -m1 'does not support' "$WORK/prof.log" | cut -c1-100)"
+if [ "$code" != 0 ] && grep -q 'does not support --render' "$WORK/rend.log" && [ ! -e "$WORK/rend" ]; then
+  echo "ok   --render refused on 2 processes: $(grep -m1 'does not support' "$WORK/rend.log" | cut -c1-100)"
 else
-  echo "FAIL --profile on 2 processes: exit status $code, or no message naming it, or a folder made:"
-  cat "$WORK/prof.log"; fail=1
+  echo "FAIL --render on 2 processes: exit status $code, or no message naming it, or a folder made:"
+  cat "$WORK/rend.log"; fail=1
 fi
 
 # Checkpoints per rank: --stop-at then --resume; a killed rank; another number of processes.

@@ -22,9 +22,6 @@ pub fn run_if_several(a: &RunArgs, scene: &Scene, dir: &Path) -> Option<ExitCode
         }
     };
     let mut refused = Vec::new();
-    if a.profile {
-        refused.push("--profile");
-    }
     if a.render {
         refused.push("--render (run `grains plot` and `grains render` on the folder afterwards)");
     }
@@ -49,7 +46,14 @@ pub fn run_if_several(a: &RunArgs, scene: &Scene, dir: &Path) -> Option<ExitCode
         scene,
         dir,
         &mut mpi.comm,
-        RanksOptions { allow_unstable: a.allow_unstable, mode, dims, stop_at: a.stop_at, warn: &mut warn },
+        RanksOptions {
+            allow_unstable: a.allow_unstable,
+            mode,
+            dims,
+            stop_at: a.stop_at,
+            profile: a.profile,
+            warn: &mut warn,
+        },
     );
     Some(match result {
         Ok(s) if !s.complete => {
@@ -78,6 +82,9 @@ pub fn run_if_several(a: &RunArgs, scene: &Scene, dir: &Path) -> Option<ExitCode
                     if s.wall_seconds > 0.0 { s.steps as f64 / s.wall_seconds } else { 0.0 },
                     dir.display()
                 );
+                if let Some(t) = &s.profile {
+                    grains_core::say::say_raw(t);
+                }
             }
             ExitCode::SUCCESS
         }

@@ -25,6 +25,9 @@ pub struct RanksOptions<'a> {
     pub dims: Option<[usize; 3]>,
     /// Stop at this step with a checkpoint (`--stop-at`).
     pub stop_at: Option<u64>,
+    /// Time each stage on every process (`--profile`): [`RanksSummary::profile`] gives rank 0 the
+    /// table, which `run.log` ends with too.
+    pub profile: bool,
     /// Called with each warning (on rank 0 only).
     pub warn: &'a mut dyn FnMut(&str),
 }
@@ -67,6 +70,8 @@ pub struct RanksSummary {
     pub complete: bool,
     /// The checkpoint's step it went on from (0: from the start).
     pub resumed_from: u64,
+    /// With [`RanksOptions::profile`], on rank 0: every process's time per stage ([`profile_table`]).
+    pub profile: Option<String>,
 }
 
 /// A scene error (so it gets the exit status of a bad scene).
@@ -240,6 +245,9 @@ pub fn run_ranks<C: Comm>(
         }
     };
     let Start { mut domain, saved, mut removed, resumed_from } = started;
+    if opts.profile {
+        domain.sim.profile = Some(grains_core::profile::Profile::default());
+    }
     let mut writer = None;
     let mut failure = None;
     if let Some(f) = folder {
@@ -266,6 +274,12 @@ pub fn run_ranks<C: Comm>(
     let result = run_loop(&ctx, &mut domain, writer.as_mut(), mirror.as_mut(), &mut removed, resumed_from);
     let wall = start.elapsed().as_secs_f64();
     let particles = domain.global_count().unwrap_or(0);
+    // Every process's stages to rank 0 (only when the run itself went through: a failed exchange
+    // would fail again here).
+    let profile = match (&result, domain.sim.profile) {
+        (Ok(_), Some(prof)) => gather_profile(&mut domain, &prof, wall).map_err(comm_error)?,
+        _ => None,
+    };
     let dims = domain.grid().dims;
     let ranks = dims.iter().product();
     let resume_hint = format!("go on with `mpirun -np {p} grains run --resume {}`", dir.display());
@@ -275,7 +289,10 @@ pub fn run_ranks<C: Comm>(
         Err(e) => format!("stopped at step {} of {}: {e}", domain.sim.step, scene.steps),
     };
     if let (Some(w), Some(m)) = (writer, mirror.as_ref()) {
-        let log = log_text(scene, m, &status, wall, resumed_from, &domain);
+        let mut log = log_text(scene, m, &status, wall, resumed_from, &domain);
+        if let Some(t) = &profile {
+            log.push_str(t);
+        }
         let finished = w.finish(&log);
         if result.is_ok() {
             finished?;
@@ -292,7 +309,92 @@ pub fn run_ranks<C: Comm>(
         times: domain.times,
         complete,
         resumed_from,
+        profile,
     })
+}
+
+/// One process's figures for [`profile_table`], in its columns' order (s, but the last two: list
+/// builds and the particles it owns at the end).
+fn profile_row<C: Comm>(domain: &Domain<C>, prof: &grains_core::profile::Profile, wall: f64) -> [f64; 10] {
+    let t = &domain.times;
+    // The rank's own work is its force evaluations (timed by stage) and its integration.
+    let integration = (t.compute - prof.forces()).max(0.0);
+    let timed = t.compute + t.exchange + t.redecompose + t.gather;
+    [
+        prof.neighbour,
+        prof.pairs,
+        prof.walls,
+        integration,
+        t.exchange,
+        t.redecompose,
+        t.gather,
+        (wall - timed).max(0.0),
+        domain.sim.list.builds as f64,
+        domain.owned().len() as f64,
+    ]
+}
+
+/// Send every rank's [`profile_row`] to rank 0, which gives the table (the others `None`).
+fn gather_profile<C: Comm>(
+    domain: &mut Domain<C>,
+    prof: &grains_core::profile::Profile,
+    wall: f64,
+) -> Result<Option<String>, crate::domain::DomainError> {
+    let row = profile_row(domain, prof, wall);
+    let p = domain.comm_mut().size();
+    let mut send = vec![Vec::new(); p];
+    send[0] = row.iter().flat_map(|x| x.to_le_bytes()).collect();
+    let mut recv = vec![Vec::new(); p];
+    domain.comm_mut().exchange(&send, &mut recv)?;
+    if domain.comm_mut().rank() != 0 {
+        return Ok(None);
+    }
+    let rows: Vec<Vec<f64>> = recv
+        .iter()
+        .map(|b| b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect())
+        .collect();
+    Ok(Some(profile_table(&rows, wall)))
+}
+
+/// The `--profile` table of a run on several processes: one column per process, one row per stage
+/// (wall time, s, and its share of the run's `wall`), then each process's list builds and particles.
+pub fn profile_table(rows: &[Vec<f64>], wall: f64) -> String {
+    const STAGES: [&str; 8] = [
+        "neighbour search (list builds)",
+        "particle-particle contacts and forces",
+        "particle-wall contacts (with the per-particle sums)",
+        "integration (the rest of its own work)",
+        "ghost exchange and waiting for the others",
+        "re-decompositions (migration, ghosts, balance)",
+        "gathers for output",
+        "other (setup, output on process 0, log)",
+    ];
+    let mut out = format!(
+        "profile (wall time per stage and process, of {wall:.3} s):
+"
+    );
+    out.push_str("  stage");
+    for r in 0..rows.len() {
+        out.push_str(&format!(" | process {r}"));
+    }
+    out.push('\n');
+    for (k, name) in STAGES.iter().enumerate() {
+        out.push_str(&format!("  {name}"));
+        for row in rows {
+            let s = row.get(k).copied().unwrap_or(0.0);
+            let share = if wall > 0.0 { 100.0 * s / wall } else { 0.0 };
+            out.push_str(&format!(" | {s:.3} s ({share:.1} %)"));
+        }
+        out.push('\n');
+    }
+    for (k, name) in [(8, "list builds"), (9, "particles it owns at the end")] {
+        out.push_str(&format!("  {name}"));
+        for row in rows {
+            out.push_str(&format!(" | {}", row.get(k).copied().unwrap_or(0.0) as u64));
+        }
+        out.push('\n');
+    }
+    out
 }
 
 /// What the step loop needs to know of the run.

@@ -444,6 +444,7 @@ fn the_scene_sets_the_grid_of_subdomains_and_a_wrong_one_is_refused() {
                 mode: FolderMode::New,
                 dims: None,
                 stop_at: None,
+                profile: false,
                 warn: &mut warn,
             };
             run_ranks(&s, &dir.join(out), comm, opts).map(|r| r.dims).map_err(|e| e.to_string())
@@ -502,7 +503,7 @@ fn ranks_run(
 ) -> Vec<Result<grains_domain::RanksSummary, String>> {
     ThreadComm::run(ranks, |comm| {
         let mut warn = |_: &str| {};
-        let opts = RanksOptions { allow_unstable: false, mode, dims: None, stop_at, warn: &mut warn };
+        let opts = RanksOptions { allow_unstable: false, mode, dims: None, stop_at, profile: false, warn: &mut warn };
         run_ranks(scene, dir, comm, opts).map_err(|e| e.to_string())
     })
     .into_iter()
@@ -627,4 +628,50 @@ fn the_planes_between_subdomains_follow_the_particles_and_change_no_bit() {
             assert!(cuts[1] < 0.5, "the plane should have moved down: {cuts:?}");
         }
     }
+}
+
+#[test]
+fn a_profiled_run_on_ranks_changes_no_bit_and_tables_every_process() {
+    // The lattice box on 2 ranks with --profile (which takes the two-pass force path): the folder of
+    // an unprofiled one-process run, byte for byte; rank 0's table has a column per process, whose
+    // particles at the end add up to the run's, and each process spent time on its pairs.
+    let dir = tempdir("profile");
+    let mut s = lattice_box(8, 600);
+    s.output.output_frequency = 300;
+    s.output.stats_every = 50;
+    let mut warn = |_: &str| {};
+    grains_core::run::run_scene(&s, &dir.join("one"), grains_core::run::RunOptions::new(&mut warn)).unwrap();
+    let out = dir.join("ranks");
+    let sums: Vec<_> = ThreadComm::run(2, |comm| {
+        let mut warn = |_: &str| {};
+        let opts = RanksOptions {
+            allow_unstable: false,
+            mode: FolderMode::New,
+            dims: None,
+            stop_at: None,
+            profile: true,
+            warn: &mut warn,
+        };
+        run_ranks(&s, &out, comm, opts).map_err(|e| e.to_string())
+    })
+    .into_iter()
+    .map(|o| o.expect("a rank panicked").unwrap())
+    .collect();
+    assert_same_folders(&dir);
+    assert!(sums[1].profile.is_none());
+    let table = sums[0].profile.as_deref().expect("rank 0 has the table");
+    let row = |name: &str| -> Vec<String> {
+        let line = table.lines().find(|l| l.trim_start().starts_with(name)).unwrap_or_else(|| panic!("{table}"));
+        line.split(" | ").skip(1).map(|c| c.trim().to_string()).collect()
+    };
+    assert_eq!(row("stage"), vec!["process 0", "process 1"], "{table}");
+    let owned: u64 = row("particles it owns at the end").iter().map(|c| c.parse::<u64>().unwrap()).sum();
+    assert_eq!(owned, sums[0].particles, "{table}");
+    for cell in row("particle-particle contacts and forces") {
+        let secs: f64 = cell.split(' ').next().unwrap().parse().unwrap();
+        assert!(secs > 0.0, "{table}");
+    }
+    let log = std::fs::read_to_string(out.join("run.log")).unwrap();
+    assert!(log.contains("profile (wall time per stage and process"), "{log}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
