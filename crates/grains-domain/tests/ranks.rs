@@ -230,11 +230,22 @@ fn tempdir(tag: &str) -> std::path::PathBuf {
 
 /// Run `scene` in one process into `dir/one`, and on `ranks` thread ranks into `dir/ranks`.
 fn both_folders(scene: &Scene, ranks: usize, dir: &std::path::Path) {
+    both_folders_with(scene, ranks, dir, false);
+}
+
+/// [`both_folders`], the ranks with `--profile` when `profile`; each rank's summary.
+fn both_folders_with(
+    scene: &Scene,
+    ranks: usize,
+    dir: &std::path::Path,
+    profile: bool,
+) -> Vec<grains_domain::RanksSummary> {
     let mut warn = |_: &str| {};
     grains_core::run::run_scene(scene, &dir.join("one"), grains_core::run::RunOptions::new(&mut warn)).unwrap();
-    for r in ranks_run(scene, ranks, &dir.join("ranks"), FolderMode::New, None) {
-        r.unwrap();
-    }
+    ranks_run_with(scene, ranks, &dir.join("ranks"), FolderMode::New, None, profile)
+        .into_iter()
+        .map(|r| r.unwrap())
+        .collect()
 }
 
 /// Every file of the two folders but `run.log` (wall times, the ranks) and the lock, byte for byte.
@@ -501,9 +512,21 @@ fn ranks_run(
     mode: FolderMode,
     stop_at: Option<u64>,
 ) -> Vec<Result<grains_domain::RanksSummary, String>> {
+    ranks_run_with(scene, ranks, dir, mode, stop_at, false)
+}
+
+/// [`ranks_run`] with `--profile` when `profile`.
+fn ranks_run_with(
+    scene: &Scene,
+    ranks: usize,
+    dir: &std::path::Path,
+    mode: FolderMode,
+    stop_at: Option<u64>,
+    profile: bool,
+) -> Vec<Result<grains_domain::RanksSummary, String>> {
     ThreadComm::run(ranks, |comm| {
         let mut warn = |_: &str| {};
-        let opts = RanksOptions { allow_unstable: false, mode, dims: None, stop_at, profile: false, warn: &mut warn };
+        let opts = RanksOptions { allow_unstable: false, mode, dims: None, stop_at, profile, warn: &mut warn };
         run_ranks(scene, dir, comm, opts).map_err(|e| e.to_string())
     })
     .into_iter()
@@ -639,24 +662,8 @@ fn a_profiled_run_on_ranks_changes_no_bit_and_tables_every_process() {
     let mut s = lattice_box(8, 600);
     s.output.output_frequency = 300;
     s.output.stats_every = 50;
-    let mut warn = |_: &str| {};
-    grains_core::run::run_scene(&s, &dir.join("one"), grains_core::run::RunOptions::new(&mut warn)).unwrap();
+    let sums = both_folders_with(&s, 2, &dir, true);
     let out = dir.join("ranks");
-    let sums: Vec<_> = ThreadComm::run(2, |comm| {
-        let mut warn = |_: &str| {};
-        let opts = RanksOptions {
-            allow_unstable: false,
-            mode: FolderMode::New,
-            dims: None,
-            stop_at: None,
-            profile: true,
-            warn: &mut warn,
-        };
-        run_ranks(&s, &out, comm, opts).map_err(|e| e.to_string())
-    })
-    .into_iter()
-    .map(|o| o.expect("a rank panicked").unwrap())
-    .collect();
     assert_same_folders(&dir);
     assert!(sums[1].profile.is_none());
     let table = sums[0].profile.as_deref().expect("rank 0 has the table");
