@@ -5,9 +5,9 @@
 # Expectation: every file of the run folder but run.log is byte for byte that of one process
 # (stats.csv, walls.csv, motion_data.txt, the frames and their .pvd): the decomposed run gives the
 # same bits. So do the box with a pour of 200 more and the box writing its contact network (3
-# processes), and the box with --profile on 2 (process 0 prints a table of every process's stages).
-# And --render (not supported on several processes yet) is refused on every rank with a message
-# naming it, a non-zero exit status, and no run folder.
+# processes), the box with --profile on 2 (process 0 prints a table of every process's stages), and
+# the box with --render on 2 (process 0 plots and renders once MPI has ended: one process's plots
+# and frames).
 # Checkpoints: a 2-process run stopped with --stop-at and resumed, and one whose rank 1 is killed
 # (SIGKILL) after its first checkpoint set, then resumed, both end with one process's folder; the
 # killed run's other rank says it was stopped and names the usable checkpoint; a resume on 3
@@ -92,16 +92,16 @@ else
   cat "$WORK/prof.log"; fail=1
 fi
 
-# Unsupported: --render is refused on every process, naming it, exit status 2, and no folder.
-set +e
-"${MPIRUN[@]}" -np 2 "$GRAINS" run "$WORK/net.toml" -o "$WORK/rend" --render >"$WORK/rend.log" 2>&1
-code=$?
-set -e
-if [ "$code" != 0 ] && grep -q 'does not support --render' "$WORK/rend.log" && [ ! -e "$WORK/rend" ]; then
-  echo "ok   --render refused on 2 processes: $(grep -m1 'does not support' "$WORK/rend.log" | cut -c1-100)"
+# --render on 2 processes: once MPI has ended, process 0 plots and renders the folder; the plots and
+# the frames' PNGs are the bytes of one process's `grains run --render` (the MP4's container is left
+# out: ffmpeg's output is not compared byte for byte).
+"$GRAINS" run "$ROOT/scripts/mpi/box.toml" -o "$WORK/rend-1" --render >"$WORK/rend-1.log" 2>&1
+if "${MPIRUN[@]}" -np 2 "$GRAINS" run "$ROOT/scripts/mpi/box.toml" -o "$WORK/rend-2" --render >"$WORK/rend-2.log" 2>&1 \
+  && ls "$WORK/rend-2"/render/frame_*.png >/dev/null 2>&1 && ls "$WORK/rend-2"/plots/*.png >/dev/null 2>&1; then
+  rm -f "$WORK"/rend-?/render/movie.mp4
+  same_folders "$WORK/rend-1" "$WORK/rend-2" "--render on 2 processes ($(ls "$WORK/rend-2"/render/frame_*.png | wc -l) frames and $(ls "$WORK/rend-2"/plots/*.png | wc -l) plots)"
 else
-  echo "FAIL --render on 2 processes: exit status $code, or no message naming it, or a folder made:"
-  cat "$WORK/rend.log"; fail=1
+  echo "FAIL --render on 2 processes: no frames or plots:"; cat "$WORK/rend-2.log"; fail=1
 fi
 
 # Checkpoints per rank: --stop-at then --resume; a killed rank; another number of processes.

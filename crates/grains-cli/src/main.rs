@@ -250,15 +250,21 @@ fn run(a: &RunArgs) -> ExitCode {
         }
     }
     if a.render {
-        // The folder goes through as an OsStr: a name that is not UTF-8 must reach plot and render
-        // as it is (issue 9, B15).
-        let argv = [std::ffi::OsStr::new("grains"), dir.as_os_str()];
-        // Plot, then render; each failure gets the exit status its own command would give.
-        let plot = post_step("plot", &argv, grains_post::plot::run);
-        if let Err((code, e)) = plot.and_then(|_| post_step("render", &argv, grains_post::render::run)) {
-            grains_core::warn!("error: {e}");
-            return ExitCode::from(code);
-        }
+        return plot_and_render(&dir);
+    }
+    ExitCode::SUCCESS
+}
+
+/// `--render`: `grains plot` then `grains render` on the finished run folder `dir`; a failure gets
+/// the exit status its own command would give.
+fn plot_and_render(dir: &std::path::Path) -> ExitCode {
+    // The folder goes through as an OsStr: a name that is not UTF-8 must reach plot and render as
+    // it is (issue 9, B15).
+    let argv = [std::ffi::OsStr::new("grains"), dir.as_os_str()];
+    let plot = post_step("plot", &argv, grains_post::plot::run);
+    if let Err((code, e)) = plot.and_then(|_| post_step("render", &argv, grains_post::render::run)) {
+        grains_core::warn!("error: {e}");
+        return ExitCode::from(code);
     }
     ExitCode::SUCCESS
 }

@@ -21,14 +21,6 @@ pub fn run_if_several(a: &RunArgs, scene: &Scene, dir: &Path) -> Option<ExitCode
             grains_core::warn!("error: {e}");
         }
     };
-    let mut refused = Vec::new();
-    if a.render {
-        refused.push("--render (run `grains plot` and `grains render` on the folder afterwards)");
-    }
-    if !refused.is_empty() {
-        say_error(&format!("a run on several processes does not support {} yet", refused.join(", ")));
-        return Some(ExitCode::from(2));
-    }
     let dims = match a.decomposition.as_deref().map(parse_dims).transpose() {
         Ok(d) => d,
         Err(e) => {
@@ -55,7 +47,8 @@ pub fn run_if_several(a: &RunArgs, scene: &Scene, dir: &Path) -> Option<ExitCode
             warn: &mut warn,
         },
     );
-    Some(match result {
+    let mut render = false;
+    let code = match result {
         Ok(s) if !s.complete => {
             if rank == 0 {
                 grains_core::say!(
@@ -85,6 +78,7 @@ pub fn run_if_several(a: &RunArgs, scene: &Scene, dir: &Path) -> Option<ExitCode
                 if let Some(t) = &s.profile {
                     grains_core::say::say_raw(t);
                 }
+                render = a.render;
             }
             ExitCode::SUCCESS
         }
@@ -100,5 +94,9 @@ pub fn run_if_several(a: &RunArgs, scene: &Scene, dir: &Path) -> Option<ExitCode
                 _ => 2,
             })
         }
-    })
+    };
+    // `--render`: process 0 plots and renders the folder once MPI has ended on every process (the
+    // others would wait for it in MPI_Finalize, and could spin on the cores the renderer uses).
+    drop(mpi);
+    Some(if render { crate::plot_and_render(dir) } else { code })
 }
