@@ -185,12 +185,7 @@ pub fn write(dir: &Path, step: u64, bytes: &[u8]) -> std::io::Result<PathBuf> {
     let path = path_of(dir, step);
     std::fs::create_dir_all(dir.join(DIR))?;
     // A run killed while writing one leaves its temporary file: remove any.
-    for e in std::fs::read_dir(dir.join(DIR)).into_iter().flatten().flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        if crate::output::atomic::is_temp_name(&name) {
-            let _ = std::fs::remove_file(e.path());
-        }
-    }
+    remove_temp_files(dir, |_| true);
     write_synced(&path, bytes)?;
     for (_, old) in list(dir).into_iter().skip(KEEP) {
         let _ = std::fs::remove_file(old);
@@ -246,6 +241,28 @@ pub fn write_synced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
+/// Read and check the checkpoint file `path`, written for the scene whose `scene.toml` hashes to
+/// `scene` (why it cannot be used otherwise: unreadable, damaged, or for another scene).
+pub fn read_for(path: &Path, scene: u64) -> Result<Checkpoint, CheckpointError> {
+    let bytes = std::fs::read(path).map_err(|e| CheckpointError(format!("cannot read it: {e}")))?;
+    let c = decode(&bytes)?;
+    if c.scene_hash != scene {
+        return Err(CheckpointError("it was written for another scene.toml (the scene was edited since)".into()));
+    }
+    Ok(c)
+}
+
+/// Remove the temporary files a killed run left in `dir`'s checkpoint folder, those whose name
+/// `which` takes.
+pub fn remove_temp_files(dir: &Path, which: impl Fn(&str) -> bool) {
+    for e in std::fs::read_dir(dir.join(DIR)).into_iter().flatten().flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if crate::output::atomic::is_temp_name(&name) && which(&name) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
 /// The newest checkpoint of `dir` that reads back and that `accept` takes (it restores it), with a
 /// warning for each newer one that does not: a damaged newest checkpoint falls back to the one
 /// before it.
@@ -256,13 +273,7 @@ pub fn newest_usable<T>(
     mut accept: impl FnMut(Checkpoint) -> Result<T, CheckpointError>,
 ) -> Option<(u64, T)> {
     for (_, path) in list(dir) {
-        let read = std::fs::read(&path).map_err(|e| CheckpointError(format!("cannot read it: {e}")));
-        let used = read.and_then(|b| decode(&b)).and_then(|c| {
-            if c.scene_hash != scene {
-                return Err(CheckpointError(
-                    "it was written for another scene.toml (the scene was edited since)".into(),
-                ));
-            }
+        let used = read_for(&path, scene).and_then(|c| {
             let step = c.step;
             accept(c).map(|t| (step, t))
         });

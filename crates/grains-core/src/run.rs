@@ -198,8 +198,6 @@ struct Started {
     writer: RunWriter,
     /// The checkpoint's step (0: from the start).
     resumed_from: u64,
-    /// A new run: its step-0 forces and first observation are still to come (see [`run`]).
-    fresh: bool,
     /// [`crate::checkpoint::scene_hash`] of the folder's `scene.toml`.
     scene_hash: u64,
 }
@@ -233,9 +231,10 @@ fn start_or_resume(
         warn(&format!("resuming {} from its checkpoint at step {step} of {}", dir.display(), scene.steps));
         let writer = RunWriter::resume(folder, scene, Some(saved))?;
         let scene_hash = resume_hash.unwrap_or_default();
-        return Ok(Started { sim, writer, resumed_from: step, fresh: false, scene_hash });
+        return Ok(Started { sim, writer, resumed_from: step, scene_hash });
     }
-    if resume && crate::checkpoint::list(dir).is_empty() {
+    let has_checkpoints = resume && !crate::checkpoint::list(dir).is_empty();
+    if resume && !has_checkpoints {
         if let Some((step, ranks, _)) = crate::checkpoint::rank_sets(dir).first() {
             return Err(RunError::Resume(format!(
                 "cannot resume {} in one process: its checkpoints (the newest at step {step}) were written \
@@ -246,7 +245,7 @@ fn start_or_resume(
             )));
         }
     }
-    if resume && !crate::checkpoint::list(dir).is_empty() {
+    if has_checkpoints {
         return Err(RunError::Resume(format!(
             "cannot resume {}: none of its checkpoints can be used (the reasons are above); nothing was \
              changed. Move {}/ away to run it again from step 0",
@@ -266,7 +265,7 @@ fn start_or_resume(
         Some(h) => h,
         None => hash_scene_file(dir)?,
     };
-    Ok(Started { sim, writer, resumed_from: 0, fresh: true, scene_hash })
+    Ok(Started { sim, writer, resumed_from: 0, scene_hash })
 }
 
 /// Write a checkpoint of the run at its current step.
@@ -363,17 +362,17 @@ fn run(mut scene: Cow<'_, Scene>, dir: &Path, opts: RunOptions) -> Result<RunSum
     let folder = claim(dir, opts.mode)?;
     let start = Instant::now();
     let resume = opts.mode == FolderMode::Resume;
-    let Started { mut sim, mut writer, resumed_from, fresh, scene_hash } =
-        start_or_resume(&scene, folder, resume, opts.warn)?;
+    let Started { mut sim, mut writer, resumed_from, scene_hash } = start_or_resume(&scene, folder, resume, opts.warn)?;
     // Nothing after the start reads the initial particles (the writer keeps the walls only): freed
     // before the first list build, so that they do not add to its peak of memory.
     if let Cow::Owned(s) = &mut scene {
         s.particles = Default::default();
     }
     let scene: &Scene = &scene;
-    // Forces at step 0 so the first frame reports contacts and forces.
+    // From step 0 (a new run, or a resume without a checkpoint yet): forces at step 0 so the first
+    // frame reports contacts and forces.
     let mut failure = None;
-    if fresh {
+    if resumed_from == 0 {
         failure = sim.compute_forces().err().map(RunError::from);
         if failure.is_none() {
             writer.observe(&sim)?;

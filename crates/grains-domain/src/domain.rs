@@ -333,18 +333,11 @@ impl<C: Comm> Domain<C> {
                 hi[k] = hi[k].max(u);
             }
         }
-        let mut mine = (mine_idx.len() as u64).to_le_bytes().to_vec();
-        for v in lo.iter().chain(&hi) {
-            mine.extend_from_slice(&v.to_le_bytes());
-        }
-        for o in self.out.iter_mut() {
-            o.clone_from(&mine);
-        }
-        self.comm.exchange(&self.out, &mut self.inb)?;
-        let word = |b: &[u8], k: usize| {
-            b.get(8 * k..8 * k + 8).map_or(0, |w| u64::from_le_bytes(w.try_into().unwrap_or_default()))
-        };
-        let counts: Vec<u64> = self.inb.iter().map(|b| word(b, 0)).collect();
+        let mut mine = vec![mine_idx.len() as u64];
+        mine.extend(lo.iter().chain(&hi).map(|v| v.to_bits()));
+        let all = self.words_from_all(&mine)?;
+        let word = |w: &[u64], k: usize| w.get(k).copied().unwrap_or(0);
+        let counts: Vec<u64> = all.iter().map(|w| word(w, 0)).collect();
         let total: u64 = counts.iter().sum();
         let most = counts.iter().copied().max().unwrap_or(0);
         self.imbalance = if total == 0 { 1.0 } else { most as f64 * np as f64 / total as f64 };
@@ -353,31 +346,27 @@ impl<C: Comm> Domain<C> {
         }
         let mut span = [(0.0, 1.0); 3];
         for (k, s) in span.iter_mut().enumerate() {
-            let a = self.inb.iter().map(|b| f64::from_bits(word(b, 1 + k))).fold(f64::INFINITY, f64::min);
-            let b = self.inb.iter().map(|b| f64::from_bits(word(b, 4 + k))).fold(f64::NEG_INFINITY, f64::max);
+            let a = all.iter().map(|w| f64::from_bits(word(w, 1 + k))).fold(f64::INFINITY, f64::min);
+            let b = all.iter().map(|w| f64::from_bits(word(w, 4 + k))).fold(f64::NEG_INFINITY, f64::max);
             *s = self.grid.span(k, a, b);
         }
+        let x = &self.sim.world.particles.position;
         let positions: Vec<[f64; 3]> = mine_idx.iter().map(|&i| x[i].to_array()).collect();
         self.grid.histogram(positions.iter(), &span, &mut self.hist);
-        let mut bytes = Vec::with_capacity(8 * self.hist.len());
-        for h in &self.hist {
-            bytes.extend_from_slice(&h.to_le_bytes());
-        }
-        for o in self.out.iter_mut() {
-            o.clone_from(&bytes);
-        }
-        self.comm.exchange(&self.out, &mut self.inb)?;
+        let hist = std::mem::take(&mut self.hist);
+        let all = self.words_from_all(&hist);
+        self.hist = hist;
         let mut sum = vec![0u64; self.hist.len()];
-        for (r, b) in self.inb.iter().enumerate() {
-            if b.len() != bytes.len() {
+        for (r, w) in all?.iter().enumerate() {
+            if w.len() != sum.len() {
                 return Err(DomainError::Comm(format!(
                     "rank {r} sent a histogram of {} bytes, {} expected: the ranks are out of step",
-                    b.len(),
-                    bytes.len()
+                    8 * w.len(),
+                    8 * sum.len()
                 )));
             }
-            for (s, c) in sum.iter_mut().zip(b.chunks_exact(8)) {
-                *s += u64::from_le_bytes(c.try_into().unwrap_or_default());
+            for (s, c) in sum.iter_mut().zip(w) {
+                *s += c;
             }
         }
         self.grid.balance(&sum, &span);
@@ -479,10 +468,7 @@ impl<C: Comm> Domain<C> {
             .unwrap_or_default(),
             None => Vec::new(),
         };
-        for o in self.out.iter_mut() {
-            o.clone_from(&mine);
-        }
-        self.comm.exchange(&self.out, &mut self.inb)?;
+        self.send_to_all(&mine)?;
         for b in &self.inb {
             if !b.is_empty() {
                 let (step, time, particle, cause): (u64, f64, u64, String) = postcard::from_bytes(b)
@@ -753,10 +739,7 @@ impl<C: Comm> Domain<C> {
             }
         }
         let bytes = postcard::to_stdvec(&mine).map_err(|e| DomainError::Comm(format!("cannot encode: {e}")))?;
-        for o in self.out.iter_mut() {
-            o.clone_from(&bytes);
-        }
-        self.comm.exchange(&self.out, &mut self.inb)?;
+        self.send_to_all(&bytes)?;
         let mut r_old = 0.0f64;
         let mut near = Vec::new();
         for (r, b) in self.inb.iter().enumerate() {
@@ -800,12 +783,27 @@ impl<C: Comm> Domain<C> {
     /// Number of particles over all ranks (an exchange; for checks).
     pub fn global_count(&mut self) -> Result<u64, DomainError> {
         let n = self.owned.len() as u64;
-        let bytes = n.to_le_bytes().to_vec();
+        Ok(self.words_from_all(&[n])?.iter().map(|w| w.first().copied().unwrap_or(0)).sum())
+    }
+
+    /// Send `bytes` to every rank; every rank's bytes are then in `self.inb`, by rank.
+    fn send_to_all(&mut self, bytes: &[u8]) -> Result<(), DomainError> {
         for o in self.out.iter_mut() {
-            o.clone_from(&bytes);
+            o.clear();
+            o.extend_from_slice(bytes);
         }
-        self.comm.exchange(&self.out, &mut self.inb)?;
-        Ok(self.inb.iter().map(|b| u64::from_le_bytes(b.as_slice().try_into().unwrap_or_default())).sum())
+        Ok(self.comm.exchange(&self.out, &mut self.inb)?)
+    }
+
+    /// Send `words` to every rank and give every rank's words, by rank (little-endian on the wire).
+    pub fn words_from_all(&mut self, words: &[u64]) -> Result<Vec<Vec<u64>>, DomainError> {
+        let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+        self.send_to_all(&bytes)?;
+        Ok(self
+            .inb
+            .iter()
+            .map(|b| b.chunks_exact(8).map(|c| u64::from_le_bytes(c.try_into().unwrap_or_default())).collect())
+            .collect())
     }
 
     /// Gather every rank's owned particles, pair overlaps and wall loads to rank 0 and show them in

@@ -115,6 +115,9 @@ struct Start<C: Comm> {
     saved: Option<WriterSaved>,
     removed: Vec<(u64, f64)>,
     resumed_from: u64,
+    /// The hash of the folder's `scene.toml` the checkpoint was checked against (`None`: from the
+    /// start, hashed once the writer has written it).
+    scene_hash: Option<u64>,
 }
 
 /// Find the newest checkpoint of a run on this many ranks that every rank can read, and restore it.
@@ -135,20 +138,12 @@ fn resume_ranks<C: Comm>(
     let candidates: Vec<u64> = sets.iter().filter(|s| s.1 == p).map(|s| s.0).collect();
     for &step in &candidates {
         let path = checkpoint::rank_path_of(dir, step, me, p);
-        let tried = std::fs::read(&path)
-            .map_err(|e| CheckpointError(format!("cannot read it: {e}")))
-            .and_then(|b| checkpoint::decode(&b))
-            .and_then(|c| {
-                if c.scene_hash != hash {
-                    return Err(CheckpointError(
-                        "it was written for another scene.toml (the scene was edited since)".into(),
-                    ));
-                }
-                let mut sim = Simulation::new(scene);
-                let (saved, domain) = c.restore_with::<DomainSaved>(&mut sim)?;
-                domain.check(me, p, sim.world.particles.len()).map_err(CheckpointError)?;
-                Ok((sim, saved, domain))
-            });
+        let tried = checkpoint::read_for(&path, hash).and_then(|c| {
+            let mut sim = Simulation::new(scene);
+            let (saved, domain) = c.restore_with::<DomainSaved>(&mut sim)?;
+            domain.check(me, p, sim.world.particles.len()).map_err(CheckpointError)?;
+            Ok((sim, saved, domain))
+        });
         if let Err(e) = &tried {
             grains_core::warn!(
                 "warning (process {me} of {p}): checkpoint {} is not usable: {e}; trying the one before",
@@ -167,7 +162,7 @@ fn resume_ranks<C: Comm>(
             dir.display(),
             scene.steps
         ));
-        return Ok(Ok(Start { domain, saved: Some(saved), removed, resumed_from: step }));
+        return Ok(Ok(Start { domain, saved: Some(saved), removed, resumed_from: step, scene_hash: Some(hash) }));
     }
     let d = dir.display();
     if !candidates.is_empty() {
@@ -241,10 +236,16 @@ pub fn run_ranks<C: Comm>(
                 let from = if opts.dims.is_some() { "--decomposition" } else { "key `simulation.decomposition`" };
                 refusal(scene, format!("{from}: {m}"))
             })?;
-            Start { domain, saved: None, removed: vec![(0, 0.0); scene.outlets.len()], resumed_from: 0 }
+            Start {
+                domain,
+                saved: None,
+                removed: vec![(0, 0.0); scene.outlets.len()],
+                resumed_from: 0,
+                scene_hash: None,
+            }
         }
     };
-    let Start { mut domain, saved, mut removed, resumed_from } = started;
+    let Start { mut domain, saved, mut removed, resumed_from, scene_hash } = started;
     if opts.profile {
         domain.sim.profile = Some(grains_core::profile::Profile::default());
     }
@@ -264,7 +265,7 @@ pub fn run_ranks<C: Comm>(
     agree(domain.comm_mut(), failure, &format!("opening the run folder {}", dir.display()))?;
     grains_core::run::catch_interrupts();
     grains_core::run::set_abort_message(&abort_message(me, p, dir, (resumed_from > 0).then_some(resumed_from)));
-    let scene_hash = hash_scene_file(dir).unwrap_or_default();
+    let scene_hash = scene_hash.unwrap_or_else(|| hash_scene_file(dir).unwrap_or_default());
     let mut mirror = (me == 0).then(|| Simulation::new(scene));
     if resumed_from == 0 {
         domain.compute_forces();
@@ -334,25 +335,18 @@ fn profile_row<C: Comm>(domain: &Domain<C>, prof: &grains_core::profile::Profile
     ]
 }
 
-/// Send every rank's [`profile_row`] to rank 0, which gives the table (the others `None`).
+/// Every rank's [`profile_row`] to every rank; rank 0 gives the table (the others `None`).
 fn gather_profile<C: Comm>(
     domain: &mut Domain<C>,
     prof: &grains_core::profile::Profile,
     wall: f64,
 ) -> Result<Option<String>, crate::domain::DomainError> {
-    let row = profile_row(domain, prof, wall);
-    let p = domain.comm_mut().size();
-    let mut send = vec![Vec::new(); p];
-    send[0] = row.iter().flat_map(|x| x.to_le_bytes()).collect();
-    let mut recv = vec![Vec::new(); p];
-    domain.comm_mut().exchange(&send, &mut recv)?;
-    if domain.comm_mut().rank() != 0 {
+    let row = profile_row(domain, prof, wall).map(f64::to_bits);
+    let all = domain.words_from_all(&row)?;
+    if domain.rank() != 0 {
         return Ok(None);
     }
-    let rows: Vec<Vec<f64>> = recv
-        .iter()
-        .map(|b| b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect())
-        .collect();
+    let rows: Vec<Vec<f64>> = all.iter().map(|w| w.iter().map(|&b| f64::from_bits(b)).collect()).collect();
     Ok(Some(profile_table(&rows, wall)))
 }
 
@@ -523,12 +517,7 @@ fn prune(dir: &Path, p: usize) {
             let _ = std::fs::remove_file(checkpoint::rank_path_of(dir, step, r, p));
         }
     }
-    for e in std::fs::read_dir(dir.join(checkpoint::DIR)).into_iter().flatten().flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        if grains_core::output::atomic::is_temp_name(&name) && name.contains(".rank") {
-            let _ = std::fs::remove_file(e.path());
-        }
-    }
+    checkpoint::remove_temp_files(dir, |name| name.contains(".rank"));
 }
 
 /// Gather to rank 0 and write there; a writer's failure on rank 0 stops every rank.
