@@ -645,20 +645,10 @@ impl Simulation {
             }
         }
         if !self.pours.is_empty() {
-            let mut new = Vec::new();
-            for k in 0..self.pours.len() {
-                let due = self.pours[k].due(t);
-                if due == 0 {
-                    continue;
-                }
-                let p = &self.world.particles;
-                let placed = self.pours[k]
-                    .place(due, t, &p.position, &p.radius, &self.world.walls)
-                    .map_err(|cause| self.fail(p.len(), cause))?;
-                let pour = self.pours[k].pour();
-                let (v, m) = (V3::from_array(pour.velocity), pour.material as u32);
-                new.extend(placed.into_iter().map(|(x, r)| (r, m, x, v)));
-            }
+            let p = &self.world.particles;
+            let r_old = p.radius.iter().cloned().fold(0.0, f64::max);
+            let new = pour_due(&mut self.pours, t, &p.position, &p.radius, r_old, &self.world.walls)
+                .map_err(|cause| self.fail(p.len(), cause))?;
             self.add_particles(&new);
         }
         Ok(())
@@ -2066,6 +2056,31 @@ fn wall_contact(
     acc.count += 1;
     acc.touching += 1;
     acc.deepest = acc.deepest.max(overlap);
+}
+
+/// The particles (radius m, material, position m, velocity m/s) that the pours due at time `t` (s)
+/// place among `positions`/`radii` (m), `r_old` (m) being the run's largest radius (see
+/// [`crate::scene::create::PourState::place_among`]); the cause when a pour cannot place them.
+fn pour_due(
+    pours: &mut [crate::scene::create::PourState],
+    t: f64,
+    positions: &[V3],
+    radii: &[f64],
+    r_old: f64,
+    walls: &[crate::scene::Wall],
+) -> Result<Vec<(f64, u32, V3, V3)>, String> {
+    let mut new = Vec::new();
+    for pour in pours.iter_mut() {
+        let due = pour.due(t);
+        if due == 0 {
+            continue;
+        }
+        let placed = pour.place_among(due, t, positions, radii, r_old, walls)?;
+        let spec = pour.pour();
+        let (v, m) = (V3::from_array(spec.velocity), spec.material as u32);
+        new.extend(placed.into_iter().map(|(x, r)| (r, m, x, v)));
+    }
+    Ok(new)
 }
 
 /// Hooks for runs on several processes (the grains-domain crate).

@@ -443,19 +443,8 @@ impl Simulation {
     /// id stay in step); they are added here as local particles, the last ones. Returns how many.
     pub fn pours_among(&mut self, positions: &[V3], radii: &[f64], r_old: f64) -> Result<usize, PhysicsError> {
         let t = self.time();
-        let mut new = Vec::new();
-        for k in 0..self.pours.len() {
-            let due = self.pours[k].due(t);
-            if due == 0 {
-                continue;
-            }
-            let placed = self.pours[k]
-                .place_among(due, t, positions, radii, r_old, &self.world.walls)
-                .map_err(|cause| self.fail(usize::MAX, cause))?;
-            let pour = self.pours[k].pour();
-            let (v, m) = (V3::from_array(pour.velocity), pour.material as u32);
-            new.extend(placed.into_iter().map(|(x, r)| (r, m, x, v)));
-        }
+        let new = pour_due(&mut self.pours, t, positions, radii, r_old, &self.world.walls)
+            .map_err(|cause| self.fail(usize::MAX, cause))?;
         self.add_particles(&new);
         Ok(new.len())
     }
